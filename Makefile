@@ -1,0 +1,55 @@
+# Two commands do all the set-up on a fresh machine (see README.md):
+#   make experiment   the main job
+#   make test         lint + the test suite
+# Both install what they need first: system libraries (Mesa EGL for off-screen rendering,
+# libusb for pyrealsense2) through apt when missing, and the package into .venv.
+
+PY      ?= python3
+VENV    ?= .venv
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.installed
+SYSPKGS := libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 libusb-1.0-0
+export MUJOCO_GL ?= egl
+export PYOPENGL_PLATFORM ?= egl
+OUT     ?= runs/paper_lobby
+
+.PHONY: setup system-deps experiment test lint format clean bench
+
+setup: $(STAMP)
+
+system-deps:
+	@missing=""; for p in $(SYSPKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing system packages:$$missing"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
+	fi
+
+$(STAMP): pyproject.toml | system-deps
+	$(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e '.[test]'
+	@touch $(STAMP)
+
+experiment: $(STAMP)
+	$(BIN)/ucql stats --before 11,59,0,17 --after 7,23,0,92
+	$(BIN)/ucql policy init $(OUT)/q_before.npz
+	$(BIN)/ucql policy show $(OUT)/q_before.npz --png $(OUT)/q_before.png > $(OUT)/q_before.txt
+	@echo "pictures: $(OUT)/q_before.png"
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+test: lint
+	$(BIN)/python -m pytest -q
+
+format: $(STAMP)
+	$(BIN)/ruff format .
+	$(BIN)/ruff check --fix .
+
+bench: $(STAMP)
+	$(BIN)/python -m benchmarks
+
+clean:
+	rm -rf $(VENV) build dist *.egg-info
