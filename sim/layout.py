@@ -106,8 +106,10 @@ class Layout:
     exhibit: Exhibit = field(default_factory=Exhibit)
     chairs: tuple[Placement, ...] = ()
     obstacles: tuple[Box, ...] = ()  # extra furniture: plants, pillars, a sofa
+    chair_footprint: tuple[float, float] = (0.5, 0.5)  # full x, y extent of one chair (m)
 
     def __post_init__(self) -> None:
+        _check_positive("chair_footprint", *self.chair_footprint)
         sx, sy = self.room.size
         for name, door in (("entrance", self.entrance), ("wc_door", self.wc_door)):
             x, y = door.center

@@ -129,9 +129,19 @@ class SotaRobot:
             name = f"{self._mjcf_model.model}_mount"
             site = parent.add("site", name=name, pos=list(pos), quat=quat, group=5)
             return site.attach(self._mjcf_model)
+        is_site = getattr(parent, "tag", None) == "site"
+        site_pos = np.array(parent.pos if is_site and parent.pos is not None else (0.0, 0.0, 0.0))
+        site_quat = np.array(
+            parent.quat if is_site and parent.quat is not None else (1, 0, 0, 0), dtype=float
+        )
         frame = parent.attach(self._mjcf_model)
-        frame.pos = list(pos)
-        frame.quat = quat
+        # A site attachment starts at the site's pose: compose the offset with it.
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, site_quat)
+        combined = np.zeros(4)
+        mujoco.mju_mulQuat(combined, site_quat, np.array(quat, dtype=float))
+        frame.pos = list(site_pos + rot.reshape(3, 3) @ np.asarray(pos, dtype=float))
+        frame.quat = list(combined)
         return frame
 
 

@@ -18,6 +18,8 @@ __all__ = ["COMMANDS", "main"]
 COMMANDS: dict[str, tuple[str, str]] = {
     "stats": ("ucql.commands.stats", "confusion matrices, accuracies and the one-sided test"),
     "policy": ("ucql.commands.policy", "show, render or initialise a Q-table policy file"),
+    "view": ("sim.commands.view", "open MuJoCo's interactive viewer on a running lobby"),
+    "render": ("sim.commands.render", "render D435 colour/depth frames, video and ground truth"),
 }
 
 

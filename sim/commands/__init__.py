@@ -1,0 +1,1 @@
+"""``ucql`` subcommands that need the simulator (registered in ucql.cli.COMMANDS)."""

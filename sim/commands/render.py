@@ -1,0 +1,136 @@
+"""``ucql render SCENARIO --seconds S --out DIR``: headless D435 frames, video and ground truth.
+
+Writes into DIR: ``color/NNNNNN.png``, ``depth/NNNNNN.png`` (16-bit, millimetres, 0 = invalid,
+as a RealSense Z16 frame), ``depth_vis/NNNNNN.png`` (colourised), ``video.mp4`` (colour and depth
+side by side), ``ground_truth.jsonl`` (one line per frame) and ``camera.json`` (intrinsics and
+the camera's pose in the robot frame).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ucql.errors import UcqlError
+from ucql.fileio import write_json_atomic
+
+RESOLUTIONS = ("424x240", "640x480", "848x480")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="scenario file or name (e.g. paper_lobby)")
+    p.add_argument("--seconds", type=float, required=True)
+    p.add_argument("--out", required=True, type=Path)
+    p.add_argument(
+        "--resolution",
+        choices=RESOLUTIONS,
+        default=None,
+        help="default: the scenario's render.resolution",
+    )
+    p.add_argument("--fps", type=float, default=10.0, help="frames per simulated second")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--spawn",
+        action="append",
+        metavar="ROUTE",
+        default=None,
+        help="start with a person on this route (repeatable); default: one person "
+        "per arrival flow, so a short render shows the scenario's passersby",
+    )
+    p.add_argument("--no-spawn", action="store_true", help="only the scenario's own arrivals")
+    p.add_argument("--no-video", action="store_true")
+
+
+def colourise_depth(depth_mm: np.ndarray, max_mm: float = 6000.0) -> np.ndarray:
+    """Depth -> BGR picture (near = warm); invalid pixels black."""
+    import cv2
+
+    scaled = np.clip(depth_mm.astype(np.float32) * (255.0 / max_mm), 0, 255).astype(np.uint8)
+    vis = cv2.applyColorMap(255 - scaled, cv2.COLORMAP_TURBO)
+    vis[depth_mm == 0] = 0
+    return vis
+
+
+def run(args: argparse.Namespace) -> int:
+    import cv2
+    from tqdm import tqdm
+
+    from sim.camera import D435Config
+    from sim.scenario import load_scenario, scenario_path
+    from sim.world import LobbyWorld
+
+    if args.seconds <= 0 or args.fps <= 0:
+        raise UcqlError("--seconds and --fps must be positive")
+    scenario = load_scenario(scenario_path(args.scenario))
+    r = scenario.render
+    config = D435Config(
+        resolution=args.resolution or r.resolution,
+        depth_noise=r.depth_noise,
+        shadows=r.shadows,
+        multisample=r.multisample,
+    )
+    world = LobbyWorld(scenario, seed=args.seed, camera_config=config)
+    routes = [] if args.no_spawn else (args.spawn or [f.route for f in scenario.crowd.flows])
+    for route in routes:
+        if route not in world.crowd.route_names():
+            raise UcqlError(
+                f"--spawn: no route {route!r} in {args.scenario} "
+                f"(routes: {', '.join(world.crowd.route_names())})"
+            )
+        world.crowd.spawn(route)
+    out: Path = args.out
+    for sub in ("color", "depth", "depth_vis"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
+    dt = 1.0 / args.fps
+    n_frames = int(round(args.seconds * args.fps))
+    video = None
+    intr = config.intrinsics
+    if not args.no_video:
+        video = cv2.VideoWriter(
+            str(out / "video.mp4"),
+            cv2.VideoWriter_fourcc(*"mp4v"),
+            args.fps,
+            (2 * intr.width, intr.height),
+        )
+    with open(out / "ground_truth.jsonl", "w", encoding="utf-8") as gt_file:
+        for k in tqdm(
+            range(n_frames),
+            desc="rendering",
+            unit="frame",
+            bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} frames [{elapsed}<{remaining}] {postfix}",
+        ):
+            world.step(dt)
+            frame = world.render_rgbd()
+            bgr = np.ascontiguousarray(frame.rgb[:, :, ::-1])
+            vis = colourise_depth(frame.depth)
+            cv2.imwrite(str(out / "color" / f"{k:06d}.png"), bgr)
+            cv2.imwrite(str(out / "depth" / f"{k:06d}.png"), frame.depth)
+            cv2.imwrite(str(out / "depth_vis" / f"{k:06d}.png"), vis)
+            if video is not None:
+                video.write(np.hstack([bgr, vis]))
+            truth = [t.as_dict() for t in world.ground_truth()]
+            gt_file.write(
+                json.dumps({"frame": k, "t": round(frame.timestamp, 6), "people": truth}) + "\n"
+            )
+    if video is not None:
+        video.release()
+    write_json_atomic(
+        out / "camera.json",
+        {
+            "intrinsics": intr.to_dict(),
+            "robot_from_optical": world.camera.camera_pose().tolist(),
+            "scenario": scenario.name,
+            "seed": args.seed,
+            "fps": args.fps,
+            "frames": n_frames,
+        },
+    )
+    world.close()
+    print(
+        f"wrote {n_frames} frames to {out} (colour, depth, depth_vis, video.mp4, "
+        f"ground_truth.jsonl)"
+    )
+    return 0
