@@ -3,7 +3,7 @@
 Run from the repository root::
 
     python -m benchmarks.render                      # built-in lobby, five pedestrians, 1 core
-    python -m benchmarks.render --scenario scenarios/paper_lobby.yaml   # once sim.world exists
+    python -m benchmarks.render --scenario paper_lobby   # the default
 
 For each resolution it reports frames per second of ``sim.camera.D435Camera.render`` (colour +
 metric depth + noise + invalidation + occlusion band, one render pass) and of what a user would
@@ -64,6 +64,7 @@ class BenchScene:
     data: Any
     advance: Callable[[float], None]
     description: str
+    camera_name: str = "d435_depth"
 
 
 def _human(k: int) -> str:
@@ -157,24 +158,23 @@ def builtin_lobby(people: int) -> BenchScene:
     return BenchScene(model, data, advance, f"built-in lobby, {people} pedestrians")
 
 
-def scenario_scene(path: str, seed: int) -> BenchScene | None:
-    """The real lobby through ``sim.world.LobbyWorld`` when that module exists; else None."""
-    if importlib.util.find_spec("sim.world") is None:
-        return None
-    world_mod = importlib.import_module("sim.world")
-    lobby_world = getattr(world_mod, "LobbyWorld", None)
-    if lobby_world is None or not hasattr(lobby_world, "from_scenario"):
-        return None
-    world = lobby_world.from_scenario(path, seed=seed)
-    model = getattr(world, "model", None)
-    data = getattr(world, "data", None)
-    physics = getattr(world, "physics", None)
-    if (model is None or data is None) and physics is not None:
-        model, data = physics.model.ptr, physics.data.ptr
-    if model is None or data is None:
-        return None
-    step = getattr(world, "step", None)
-    return BenchScene(model, data, step if callable(step) else (lambda dt: None), f"{path}")
+def scenario_scene(path: str, seed: int, people: int) -> BenchScene:
+    """The real lobby (sim.world.LobbyWorld) with ``people`` passersby walking its routes."""
+    from sim.world import LobbyWorld
+
+    world = LobbyWorld.from_scenario(path, seed=seed, arrivals=False)
+    routes = world.crowd.route_names()
+    for k in range(people):
+        world.crowd.spawn(routes[k % len(routes)], start_offset=1.0 + 0.8 * k)
+    for _ in range(20):  # walk them into view
+        world.step(0.1)
+    return BenchScene(
+        world.model,
+        world.data,
+        world.step,
+        f"{path} (LobbyWorld), {people} pedestrians",
+        "d435/d435_depth",
+    )
 
 
 # --------------------------------------------------------------------------- timing
@@ -220,7 +220,7 @@ def bench_resolution(
     config = D435Config(resolution=resolution)
     quality = model.vis.quality
     saved = (quality.offsamples, quality.numslices, quality.numstacks)
-    with D435Camera(model, data, config, np.random.default_rng(0)) as cam:
+    with D435Camera(model, data, config, np.random.default_rng(0), scene.camera_name) as cam:
         if not renderer_defaults:  # the settings D435Camera renders with
             quality.offsamples = 0
             if config.builtin_slices is not None:
@@ -267,8 +267,12 @@ def bench_resolution(
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scenario", help="scenario YAML for sim.world.LobbyWorld, if it exists")
-    parser.add_argument("--people", type=int, default=5, help="pedestrians in the built-in lobby")
+    parser.add_argument(
+        "--scenario",
+        default="paper_lobby",
+        help="scenario for sim.world.LobbyWorld ('builtin': a stand-alone scene)",
+    )
+    parser.add_argument("--people", type=int, default=5, help="pedestrians walking")
     parser.add_argument("--frames", type=int, default=40, help="frames per round and method")
     parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds (median)")
     parser.add_argument("--cores", type=int, default=1, help="CPUs to pin to (0 = no pinning)")
@@ -291,13 +295,10 @@ def main(argv: list[str] | None = None) -> int:
 
     if args.cores > 0:
         cv2.setNumThreads(args.cores)  # D435Camera's erosion and comparisons use OpenCV
-    scene = None
-    if args.scenario:
-        scene = scenario_scene(args.scenario, args.seed)
-        if scene is None:
-            print("note: sim.world.LobbyWorld is not available; using the built-in lobby")
-    if scene is None:
+    if args.scenario == "builtin":
         scene = builtin_lobby(args.people)
+    else:
+        scene = scenario_scene(args.scenario, args.seed, args.people)
 
     gl = os.environ.get("MUJOCO_GL")
     lp = os.environ.get("LP_NUM_THREADS", "default")

@@ -93,3 +93,19 @@ def test_a_plain_wheel_install_into_a_fresh_venv_ships_assets_and_scenarios(tmp_
     )
     count, has_sota, has_lobby = proc.stdout.split()
     assert int(count) >= 4 and has_sota == "True" and has_lobby == "True"
+
+
+def test_depth_conversion_gives_the_same_result_with_and_without_opencv(monkeypatch):
+    import numpy as np
+
+    import ucql.devices as devices
+
+    rng = np.random.default_rng(0)
+    z = rng.uniform(0.0, 12.0, (48, 64)).astype(np.float32)
+    z[0, 0], z[0, 1], z[0, 2] = np.nan, np.inf, 0.1
+    fast = devices.depth_metres_to_realsense(z, 0.001, 0.17, 10.0)
+    monkeypatch.setattr(devices, "_cv2", None)
+    slow = devices.depth_metres_to_realsense(z, 0.001, 0.17, 10.0)
+    assert np.array_equal(fast, slow)
+    assert fast[0, 0] == fast[0, 1] == fast[0, 2] == 0
+    assert fast.dtype == np.uint16 and 9900 < fast.max() <= 10000

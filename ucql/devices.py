@@ -14,6 +14,11 @@ import numpy as np
 
 from ucql.errors import FrameError
 
+try:  # OpenCV speeds up the per-frame depth conversion; ucql runs without it too.
+    import cv2 as _cv2
+except ImportError:  # pragma: no cover - the robot's computer may not have it
+    _cv2 = None
+
 __all__ = [
     "SOTA_JOINT_NAMES",
     "Camera",
@@ -146,12 +151,24 @@ def depth_metres_to_realsense(
     """Float metres (NaN/inf/out-of-range = invalid) -> RealSense Z16 (uint16, 0 = invalid).
 
     The one conversion shared by the simulated camera and any source that produces metric depth.
+    Works in the input's float precision (float32 stays float32: it runs once per frame).
     """
-    z = np.asarray(depth_m, dtype=np.float64)
-    valid = np.isfinite(z) & (z >= min_z) & (z <= max_z) & (z > 0)
-    units = np.zeros(z.shape, dtype=np.uint16)
-    units[valid] = np.clip(np.rint(z[valid] / depth_scale), 1, 65535).astype(np.uint16)
-    return units
+    z = np.asarray(depth_m)
+    if z.dtype not in (np.float32, np.float64):
+        z = z.astype(np.float64)
+    if _cv2 is not None and z.ndim == 2 and min_z >= depth_scale:
+        # Three passes in OpenCV (saturating, rounding conversion; range mask) instead of eight
+        # in numpy: this runs on every frame. Same result as the numpy path below.
+        units = _cv2.multiply(z, 1.0 / depth_scale, dtype=_cv2.CV_16U)
+        mask = _cv2.inRange(z, float(min_z), float(max_z))
+        return _cv2.bitwise_and(units, units, mask=mask)
+    # NaN compares False, so it is invalid without a separate isfinite pass.
+    valid = (z >= max(min_z, np.finfo(z.dtype).tiny)) & (z <= max_z)
+    units = z * z.dtype.type(1.0 / depth_scale)
+    np.rint(units, out=units)
+    np.clip(units, 1, 65535, out=units)
+    units[~valid] = 0
+    return units.astype(np.uint16)
 
 
 @dataclass(frozen=True)
