@@ -23,8 +23,6 @@ because shared CPU machines are noisy.
 from __future__ import annotations
 
 import argparse
-import importlib
-import importlib.util
 import math
 import os
 import statistics
