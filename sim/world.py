@@ -215,13 +215,12 @@ class LobbyWorld:
                 a = person.appearance
                 self.puppets[k].apply_height(person.height)
                 self.puppets[k].apply_colours(a.skin, a.hair, a.shirt, a.trousers, a.shoes)
-            pose = person.pose()
-            scale = self.puppets[k].scale
+            pose = person.pose()  # pelvis height is already the person's own (m)
             self.puppets[k].set_pose(
                 person.position[0],
                 person.position[1],
                 person.heading,
-                pose.pelvis_height * scale if pose.pelvis_height < 1.5 else pose.pelvis_height,
+                pose.pelvis_height,
                 pose.joint_angles,
             )
 

@@ -129,3 +129,15 @@ def test_the_camera_pose_in_frames_maps_into_the_robot_frame(scenario):
     expected = world.robot_from_world @ world.camera_pose_world()
     np.testing.assert_allclose(robot_from_optical, expected, atol=1e-9)
     assert mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_CAMERA, "d435/d435_color") >= 0
+
+
+def test_people_of_any_height_stand_on_the_floor(scenario):
+    world = LobbyWorld(scenario, seed=4, pool_size=2, arrivals=False)
+    short = world.crowd.spawn("seats_to_wc", height=1.56)
+    tall = world.crowd.spawn("seats_to_exhibit", height=1.88)
+    for _ in range(20):
+        world.step(0.1)
+    for pid, height in ((short, 1.56), (tall, 1.88)):
+        puppet = world.puppets[world._assigned[pid]]
+        assert abs(puppet.bottom_z()) < 0.03
+        assert puppet.top_z() == pytest.approx(height, abs=0.08)  # walking lowers the head a bit
