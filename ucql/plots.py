@@ -75,3 +75,69 @@ def plot_q_heatmap(
             )
     fig.colorbar(im, ax=ax, fraction=0.03, pad=0.02, label="Q(s, a)")
     save_figure(fig, path)
+
+
+def _stars(p_value: float) -> str:
+    return "**" if p_value < 0.01 else ("*" if p_value < 0.05 else "n.s.")
+
+
+def plot_accuracy(conditions: dict[str, dict], p_value: float, path: str | Path) -> None:
+    """Left: Before/After accuracy with the significance marked (the paper's figure). Right:
+    service users and discomfort events per hour for every policy, the pair a reader should
+    trust (accuracy alone rewards never calling)."""
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4), gridspec_kw={"width_ratios": [1, 2]})
+    names = [n for n in ("before", "after") if n in conditions]
+    acc = [conditions[n]["accuracy"] for n in names]
+    bars = ax1.bar([n.title() for n in names], acc, color=["#9db4d0", "#2f5d8c"][: len(names)])
+    for bar, value in zip(bars, acc, strict=True):
+        ax1.text(bar.get_x() + bar.get_width() / 2, value + 0.02, f"{value:.3f}", ha="center")
+    if len(names) == 2:
+        top = max(acc) + 0.12
+        ax1.plot([0, 0, 1, 1], [top - 0.03, top, top, top - 0.03], color="black", lw=1)
+        ax1.text(0.5, top + 0.01, f"{_stars(p_value)}  p = {p_value:.2g}", ha="center")
+    ax1.set_ylim(0, 1.2)
+    ax1.set_ylabel("accuracy (TP + TN) / N")
+    ax1.set_title("Accuracy, one-sided test")
+    labels = list(conditions)
+    x = np.arange(len(labels))
+    nu = [conditions[n]["n_used"] / max(conditions[n]["hours"], 1e-9) for n in labels]
+    nd = [conditions[n]["n_discomfort"] / max(conditions[n]["hours"], 1e-9) for n in labels]
+    ax2.bar(x - 0.2, nu, 0.4, label="service users / h (N_u, up)", color="#3a8f5c")
+    ax2.bar(x + 0.2, nd, 0.4, label="discomfort events / h (N_d, down)", color="#c0504d")
+    ax2.set_xticks(x, [n.replace("_", " ") for n in labels])
+    ax2.set_ylabel("per hour")
+    ax2.set_title("What the robot achieved")
+    ax2.legend(fontsize=8)
+    save_figure(fig, path)
+
+
+def plot_learning_curve(days: list[dict], path: str | Path) -> None:
+    """Accuracy, N_u per hour and N_d per hour for each simulated day of learning."""
+    fig, ax1 = plt.subplots(figsize=(7, 4))
+    d = np.arange(1, len(days) + 1)
+    ax1.plot(d, [x["accuracy"] for x in days], "o-", color="#2f5d8c", label="accuracy")
+    ax1.set_ylim(0, 1)
+    ax1.set_xlabel("learning day")
+    ax1.set_ylabel("accuracy")
+    ax2 = ax1.twinx()
+    ax2.plot(
+        d,
+        [x["n_used"] / max(x["hours"], 1e-9) for x in days],
+        "s--",
+        color="#3a8f5c",
+        label="N_u / h",
+    )
+    ax2.plot(
+        d,
+        [x["n_discomfort"] / max(x["hours"], 1e-9) for x in days],
+        "^--",
+        color="#c0504d",
+        label="N_d / h",
+    )
+    ax2.set_ylabel("per hour")
+    lines = ax1.get_legend_handles_labels()
+    lines2 = ax2.get_legend_handles_labels()
+    ax1.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc="lower right", fontsize=8)
+    ax1.set_title("Learning (UCQL from Q_B)")
+    ax1.set_xticks(d)
+    save_figure(fig, path)
