@@ -108,3 +108,14 @@ def test_greedy_picks_the_best_action_and_epsilon_greedy_explores():
 def test_agent_config_rejects_out_of_range_parameters(field, value):
     with pytest.raises(ValueError, match=field):
         AgentConfig(**{field: value})
+
+
+def test_an_empty_lobby_ends_the_episode_for_bootstrapping_unless_configured_literally():
+    agent = UCQLAgent(AgentConfig(), np.random.default_rng(0))
+    agent.q[s(0, 0), Action.WAIT] = 8.0
+    agent.update(s(1, 1), Action.GREET, -1.0, s(0, 0))
+    assert agent.q[s(1, 1), Action.GREET] == pytest.approx(0.5 * -1.0)
+    literal = UCQLAgent(AgentConfig(terminal_empty=False), np.random.default_rng(0))
+    literal.q[s(0, 0), Action.WAIT] = 8.0
+    literal.update(s(1, 1), Action.GREET, -1.0, s(0, 0))
+    assert literal.q[s(1, 1), Action.GREET] == pytest.approx(0.5 * (-1.0 + 0.999 * 8.0))

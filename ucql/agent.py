@@ -18,6 +18,7 @@ from ucql.states import N_STATES, double_markov_index
 __all__ = ["AgentConfig", "UCQLAgent", "initial_q_function", "softmax_probabilities"]
 
 Policy = Literal["softmax", "greedy", "epsilon_greedy"]
+_EMPTY = double_markov_index(0, 0)
 
 
 @dataclass(frozen=True)
@@ -34,6 +35,11 @@ class AgentConfig:
     q_c: float = 1.0  # Algorithm 5: value of calling a newly found passerby
     q_h: float = 5.0  # Algorithm 5: value of explaining / saying goodbye at the right moment
     learning: bool = True
+    # An episode ends when the passerby has gone (s_00: nobody now, nobody a tick ago). With
+    # terminal_empty the TD target there is R alone: the empty lobby's value must not leak into
+    # every state through gamma = 0.999, or actions long enough to outlast the passerby look
+    # good merely because they end in s_00. False gives Algorithm 2 literally.
+    terminal_empty: bool = True
 
     def __post_init__(self) -> None:
         if not 0.0 < self.alpha <= 1.0:
@@ -141,7 +147,8 @@ class UCQLAgent:
         off, nothing changes (the paper's test conditions).
         """
         c = self.config
-        target = float(reward) + c.gamma * float(self.q[s_now].max())
+        bootstrap = not (c.terminal_empty and s_now == _EMPTY)
+        target = float(reward) + (c.gamma * float(self.q[s_now].max()) if bootstrap else 0.0)
         if not self.learning:
             return target
         a = int(action)
