@@ -78,6 +78,9 @@ def _convert(tp: Any, value: Any, file: str | None, path: str) -> Any:
     if origin is typing.Union or origin is types.UnionType:
         if value is None and type(None) in args:
             return None
+        real = [a for a in args if a is not type(None)]
+        if len(real) == 1:  # Optional[X]: X's own error, with its full key path
+            return _convert(real[0], value, file, path)
         errors = []
         for arg in args:
             if arg is type(None):
