@@ -32,10 +32,7 @@ $(STAMP): pyproject.toml | system-deps
 	@touch $(STAMP)
 
 experiment: $(STAMP)
-	$(BIN)/ucql stats --before 11,59,0,17 --after 7,23,0,92
-	$(BIN)/ucql policy init $(OUT)/q_before.npz
-	$(BIN)/ucql policy show $(OUT)/q_before.npz --png $(OUT)/q_before.png > $(OUT)/q_before.txt
-	@echo "pictures: $(OUT)/q_before.png"
+	$(BIN)/ucql experiment scenarios/paper_lobby.yaml --mode fast --seed 0 --out $(OUT)
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

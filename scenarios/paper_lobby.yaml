@@ -81,29 +81,30 @@ routes:
 
 crowd:
   dt: 0.1
-  # Placeholder rates (people per hour); the behaviour-model work calibrates them to the
-  # paper's ~6-7 episodes per hour (87 in 13.7 h, 122 in 26.7 h).
+  # Rates (people, or trips, per hour) calibrated so that the fast path gives about the paper's
+  # episodes per hour (87 in 13.7 h = 6.4/h before, 122 in 26.7 h = 4.6/h after): a W.C. trip
+  # crosses the sensed area twice, a visit to the exhibit once, arrivals and departures once.
   flows:
     - name: to_wc                       # scenario 1
       route: seats_to_wc
-      rate_per_hour: 1.5
+      rate_per_hour: 1.6
       then:
         - route: wc_to_seats
           wait_s: {mean: 180.0, sd: 60.0, low: 60.0, high: 480.0}
           away: true                    # inside the W.C. meanwhile
     - name: to_exhibit                  # scenario 2
       route: seats_to_exhibit
-      rate_per_hour: 1.2
+      rate_per_hour: 1.85
       then:
         - route: exhibit_to_seats
           wait_s: {mean: 30.0, sd: 15.0, low: 8.0, high: 90.0}
           away: false                   # stands watching the robot
     - name: arriving
       route: entrance_to_seats
-      rate_per_hour: 0.8
+      rate_per_hour: 0.95
     - name: leaving
       route: seats_to_entrance
-      rate_per_hour: 0.8
+      rate_per_hour: 0.95
   speed: {mean: 1.3, sd: 0.2, low: 0.9, high: 1.7}
   hesitation_speed_factor: 0.5
   height: {mean: 1.68, sd: 0.08, low: 1.55, high: 1.90}
@@ -111,6 +112,18 @@ crowd:
   avoidance:
     radius: 0.25                        # body disc: discs never overlap or enter furniture
     passing_side: right                 # which way people dodge when meeting head-on
+
+behaviour:
+  # Who the passersby of each flow are (intention: probability). Everything else takes the
+  # calibrated defaults documented in scenarios/README.md.
+  population:
+    to_wc: {crossing: 0.85, undecided: 0.15}
+    to_exhibit: {curious: 0.6, undecided: 0.4}
+    arriving: {crossing: 0.85, undecided: 0.1, hurried: 0.05}
+    leaving: {crossing: 0.8, undecided: 0.1, hurried: 0.1}
+  # The sensed area: the D435's view up to 4.6 m, short of the back row of the seat space
+  # (4.9 m away), so people getting up from their seats are not yet passersby.
+  sensing: {far_m: 4.6}
 
 render:
   resolution: 424x240

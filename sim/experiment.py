@@ -20,7 +20,7 @@ from typing import Any, Literal, Protocol
 
 import numpy as np
 
-from sim.scenario import Scenario
+from sim.scenario import ExperimentConfig, Scenario
 from ucql.agent import AgentConfig, UCQLAgent, initial_q_function
 from ucql.config import from_mapping, to_mapping
 from ucql.errors import PolicyFileError, UcqlError
@@ -41,27 +41,6 @@ Policy = Literal["agent", "never_call", "always_call"]
 PHASES = ("learn", "before", "after", "never_call", "always_call")
 # Sessions of the baselines replay After's passersby: same seed code.
 _SEED_CODE = {"learn": 1, "before": 2, "after": 3, "never_call": 3, "always_call": 3}
-
-
-@dataclass(frozen=True)
-class ExperimentConfig:
-    """The protocol's durations (defaults: the paper's 3 learning days, 13.7 h and 26.7 h)."""
-
-    learn_days: float = 3.0
-    hours_per_day: float = 4.5  # the paper's lobby: 13.7 h over 3 days, 26.7 h over 6
-    before_hours: float = 13.7
-    after_hours: float = 26.7
-    baselines: bool = True
-    sample_videos: int = 3
-
-    def __post_init__(self) -> None:
-        for name in ("learn_days", "before_hours", "after_hours"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"{name}: must be >= 0")
-        if self.hours_per_day <= 0:
-            raise ValueError("hours_per_day: must be positive")
-        if self.before_hours <= 0 or self.after_hours <= 0:
-            raise ValueError("before_hours/after_hours: the tests need some time")
 
 
 @dataclass
@@ -436,6 +415,7 @@ class _Progress:
         self.label = ""
         self.episodes = 0
         self.started = time.perf_counter()
+        self._last_refresh = 0.0
         self.bar = None
         if enabled:
             from tqdm import tqdm

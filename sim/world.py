@@ -1,5 +1,9 @@
 """LobbyWorld: the scenario's lobby composed in MuJoCo with the Sota-like robot, the D435 and a
-pool of pedestrian puppets, driven by the crowd model.
+pool of pedestrian puppets, driven by the lobby's people (sim.lobby: crowd + behaviour model).
+
+People react to what the MuJoCo robot actually does: every command the robot starts (its label,
+utterance, motion, LED change, look-at point) and whether it is moving are passed to
+``Lobby.step`` each tick, exactly as the fast path passes its logical robot's output.
 
 dm_control-style split: entities own their MJCF (sim.robot, sim.pedestrian_model,
 sim.lobby_model); the crowd (plain numpy) decides where people are; this class composes, steps
@@ -21,12 +25,14 @@ from dm_control import mjcf
 from sim.camera import D435Camera, D435Config
 from sim.crowd import Crowd, PedestrianState
 from sim.layout import robot_from_world
+from sim.lobby import Lobby, RobotOutput, act_from_command
 from sim.lobby_model import build_d435_mjcf, build_lobby_mjcf
 from sim.pedestrian_model import PuppetBinding, attach_pedestrian
 from sim.robot import EYE_LED_GEOMS, HOME_POSE, MOUTH_LED_GEOM, SotaRobot, SotaRobotController
 from sim.scenario import Scenario, load_scenario, scenario_path
 from sim.seeding import streams
-from ucql.devices import SOTA_JOINT_NAMES, RGBDFrame
+from ucql.devices import SOTA_JOINT_NAMES, RGBDFrame, RobotCommand
+from ucql.states import PasserbyState
 
 __all__ = ["LobbyWorld", "PedestrianTruth"]
 
@@ -56,6 +62,7 @@ class PedestrianTruth:
     visibility: float  # fraction of sample body points in view and not occluded
     in_view: bool  # the head projects inside the image and lies in range
     rendered: bool  # False when the puppet pool was exhausted
+    phase: PasserbyState = PasserbyState.NOT_FOUND  # ground-truth passerby state (sim.lobby)
 
     def as_dict(self) -> dict:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
@@ -90,6 +97,25 @@ def _wrap(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
+class _ObservedRobotController(SotaRobotController):
+    """The robot controller, noting each command it starts so the lobby's people can react to
+    it (what it says, how it moves, its LEDs): the same observable output as on the fast path."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.started: list[tuple[RobotCommand, float, dict[str, float], object]] = []
+
+    def execute(self, command: RobotCommand) -> bool:
+        pose, eye = self.joint_positions(), self.eye_color
+        ok = super().execute(command)
+        if ok:
+            self.started.append((command, float(self._data.time), pose, eye))
+        return ok
+
+
+_MOVING_RAD_S = 0.05  # a joint faster than this makes the robot "moving" (draws glances)
+
+
 class LobbyWorld:
     """A running lobby. ``step(dt)`` advances people and the robot; ``render_rgbd()`` gives a
     D435 frame; ``ground_truth()`` says where everyone really is."""
@@ -103,6 +129,7 @@ class LobbyWorld:
         arrivals: bool = True,
         camera_config: D435Config | None = None,
         crowd: Crowd | None = None,
+        lobby: Lobby | None = None,
     ) -> None:
         self.scenario = scenario
         self.seed = int(seed)
@@ -124,7 +151,9 @@ class LobbyWorld:
         # and its collision broadphase would cost ten times more for nothing.
         self.robot_physics = mjcf.Physics.from_mjcf_model(SotaRobot().mjcf_model)
         self.robot_physics.model.ptr.opt.timestep = _ROBOT_TIMESTEP
-        self.robot = SotaRobotController(self.robot_physics.model.ptr, self.robot_physics.data.ptr)
+        self.robot = _ObservedRobotController(
+            self.robot_physics.model.ptr, self.robot_physics.data.ptr
+        )
         self.robot.set_pose(HOME_POSE)
         self.robot.reset()
         mujoco.mj_forward(self.robot_physics.model.ptr, self.robot_physics.data.ptr)
@@ -139,12 +168,16 @@ class LobbyWorld:
         cam_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, "d435/d435_depth")
         self._camera_id = cam_id
         self._camera_body = int(self.model.cam_bodyid[cam_id])  # rays start inside its lens
-        self.crowd = (
-            crowd if crowd is not None else Crowd(scenario, self.streams.crowd, arrivals=arrivals)
-        )
+        if lobby is None:
+            if crowd is None:
+                crowd = Crowd(scenario, self.streams.crowd, arrivals=arrivals)
+            lobby = Lobby(scenario, self.streams.behaviour, crowd=crowd)
+        self.lobby = lobby
+        self.crowd = lobby.crowd
         self._assigned: dict[int, int] = {}  # person id -> puppet index
         self._overflow_warned = False
         self.robot_from_world = robot_from_world(scenario.layout)
+        self._world_from_robot = np.linalg.inv(self.robot_from_world)
         self._camera: D435Camera | None = None
         self._mirror.copy(self.robot_physics.data.ptr, self.data)
         mujoco.mj_forward(self.model, self.data)
@@ -180,7 +213,7 @@ class LobbyWorld:
     def step(self, dt: float | None = None) -> None:
         """Advance people by ``dt`` (default: the scenario's tick) and the robot's physics."""
         dt = self.scenario.crowd.dt if dt is None else float(dt)
-        self.crowd.step(dt)
+        self.lobby.step(dt, self.robot_output())
         self.robot.update(self.crowd.time)
         rm, rd = self.robot_physics.model.ptr, self.robot_physics.data.ptr
         mujoco.mj_step(rm, rd, nstep=max(1, round(dt / rm.opt.timestep)))
@@ -188,6 +221,24 @@ class LobbyWorld:
         self._mirror.copy(rd, self.data)
         self._pose_people()
         self._forward()
+
+    def robot_output(self) -> RobotOutput:
+        """What the robot shows people now: the command it started since the last step (label,
+        utterance, motion, LED change, look-at point in the world), moving, speaking."""
+        started = None
+        if self.robot.started:
+            command, t, pose, eye = self.robot.started[-1]  # a preempted one was never seen
+            self.robot.started.clear()
+            started = act_from_command(
+                command,
+                t,
+                world_from_robot=self._world_from_robot,
+                pose_before=pose,
+                eye_before=eye,  # type: ignore[arg-type]
+            )
+        qvel = self.robot_physics.data.ptr.qvel
+        moving = bool(qvel.size and float(np.max(np.abs(qvel))) > _MOVING_RAD_S)
+        return RobotOutput(started, moving, self.robot.speaking)
 
     def _forward(self) -> None:
         """Positions, cameras and lights: all rendering and rays need (no dynamics here)."""
@@ -301,6 +352,7 @@ class LobbyWorld:
             visibility=float(visibility),
             in_view=in_view,
             rendered=k is not None,
+            phase=self.lobby.phase(person.id),
         )
 
     def _visibility(

@@ -22,7 +22,9 @@ from sim.scenario import (
     load_scenario,
     scenario_path,
 )
+from ucql.agent import AgentConfig
 from ucql.errors import ConfigError
+from ucql.reward import RewardConfig
 
 PAPER = SCENARIOS_DIR / "paper_lobby.yaml"
 
@@ -57,7 +59,8 @@ def test_paper_lobby_loads_with_seats_exhibit_wc_and_entrance(paper):
     } <= set(paper.routes)
     assert {f.route for f in paper.crowd.flows} >= {"seats_to_wc", "seats_to_exhibit"}
     assert paper.render == RenderConfig()
-    assert paper.behaviour == {} and paper.reward == {} and paper.agent == {}
+    assert paper.reward == RewardConfig() and paper.agent == AgentConfig()
+    assert paper.behaviour.population["to_exhibit"]["curious"] > 0
 
 
 def test_bare_name_resolves_to_the_installed_scenarios_folder(tmp_path):

@@ -20,6 +20,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "policy": ("ucql.commands.policy", "show, render or initialise a Q-table policy file"),
     "view": ("sim.commands.view", "open MuJoCo's interactive viewer on a running lobby"),
     "render": ("sim.commands.render", "render D435 colour/depth frames, video and ground truth"),
+    "simulate": ("sim.commands.simulate", "fast lobby hours with a policy: accuracy, N_u, N_d"),
+    "experiment": ("sim.commands.experiment", "the paper's experiment: learn, test, compare"),
 }
 
 

@@ -32,6 +32,9 @@ __all__ = ["DecisionStatePredictor", "EstimatorConfig", "TargetChoice", "TrackOb
 
 S = PasserbyState
 
+#: States that show interest in the robot (what Leaving, optionally, must follow).
+_ENGAGED = frozenset({S.LOOK_AT, S.HESITATING, S.APPROACHING, S.ESTABLISHED})
+
 #: Engagement priority for choosing whom to address (higher first).
 _PRIORITY = {
     S.ESTABLISHED: 6,
@@ -64,6 +67,18 @@ class EstimatorConfig:
     history: float = 10.0  # s of history kept per track
     switch_margin: float = 1.0  # s another person must out-rank the target before a switch
     max_track_age: float = 0.5  # s without an observation before a track is dropped
+    established_hold: float = 1.2  # x established_distance: an Established person stays so
+    # Leaving only after the person engaged (Look At, Hesitating, Approaching or Established
+    # within leave_memory seconds): someone who merely walks on past the robot stays Passing By.
+    leave_requires_engagement: bool = False
+    leave_memory: float = 30.0
+    # Approaching only with the head on the robot (|yaw| below this) when the yaw is known:
+    # someone whose path merely points at the robot looks where they are going. None: off.
+    approach_look_angle_deg: float | None = None
+    # Where the service is used (the tablet), robot frame: when set, Established means slow
+    # within service_radius of it rather than within established_distance of the robot.
+    service_point: tuple[float, float] | None = None
+    service_radius: float = 0.4
 
     def __post_init__(self) -> None:
         for name in (
@@ -103,6 +118,7 @@ class _Track:
     look_time: float = 0.0
     first_seen: float = 0.0
     last_seen: float = 0.0
+    engaged_at: float | None = None  # last time the reported state was an engaged one
     features: dict[str, float] = field(default_factory=dict)
 
 
@@ -179,7 +195,14 @@ class DecisionStatePredictor:
         track.slow_since = (
             (track.slow_since if track.slow_since is not None else t) if slow else None
         )
-        close_slow = dist < c.established_distance and speed < c.established_speed
+        if c.service_point is not None:
+            at_service = math.hypot(px - c.service_point[0], py - c.service_point[1])
+            close = at_service < c.service_radius
+            held = at_service < c.service_radius * c.established_hold
+        else:
+            close = dist < c.established_distance
+            held = dist < c.established_distance * c.established_hold
+        close_slow = close and speed < c.established_speed
         track.close_slow_since = (
             (track.close_slow_since if track.close_slow_since is not None else t)
             if close_slow
@@ -192,9 +215,21 @@ class DecisionStatePredictor:
             -toward < -c.approach_speed
             and heading_to_robot < c.approach_angle_deg
             and dist < c.approach_max_distance
+            and (
+                c.approach_look_angle_deg is None
+                or yaw is None
+                or abs(yaw) < math.radians(c.approach_look_angle_deg)
+            )
         ):
             state = S.APPROACHING
-        elif toward < -c.leave_speed and heading_to_robot > 180.0 - c.leave_angle_deg:
+        elif (
+            toward < -c.leave_speed
+            and heading_to_robot > 180.0 - c.leave_angle_deg
+            and (
+                not c.leave_requires_engagement
+                or (track.engaged_at is not None and t - track.engaged_at <= c.leave_memory)
+            )
+        ):
             state = S.LEAVING
         elif close_slow and track.reported == S.APPROACHING:
             state = S.APPROACHING  # arrived, not yet settled: Established once the dwell is met
@@ -207,7 +242,7 @@ class DecisionStatePredictor:
             state = S.HESITATING
         elif track.looking_since is not None and t - track.looking_since >= c.look_dwell:
             state = S.LOOK_AT
-        elif track.reported == S.ESTABLISHED and dist < c.established_distance * 1.2 and slow:
+        elif track.reported == S.ESTABLISHED and held and slow:
             state = S.ESTABLISHED  # hysteresis: small shuffles at the tablet stay Established
         else:
             state = S.PASSING_BY
@@ -226,6 +261,8 @@ class DecisionStatePredictor:
             track.candidate, track.candidate_since = state, t
         if track.reported == S.NOT_FOUND or t - track.candidate_since >= c.min_state_duration:
             track.reported = track.candidate
+        if track.reported in _ENGAGED:
+            track.engaged_at = t
 
     def _velocity(self, track: _Track, t: float) -> tuple[float, float]:
         """Least-squares slope of the positions in the last velocity_window seconds."""

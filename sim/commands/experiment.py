@@ -1,0 +1,99 @@
+"""``ucql experiment SCENARIO``: the paper's experiment in one command (learn, test Before and
+After, baselines, statistics, pictures, video), resumable with ``--resume``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ucql.errors import UcqlError
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="scenario file or name (e.g. paper_lobby)")
+    p.add_argument(
+        "--mode",
+        choices=("fast", "rendered"),
+        default="fast",
+        help="fast: ground truth through the perception-noise model (default); "
+        "rendered: D435 frames through the tracker",
+    )
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--learn-days", type=float, default=None, help="default: the scenario's (3)")
+    p.add_argument(
+        "--hours-per-day",
+        type=float,
+        default=None,
+        help="lobby opening hours per simulated day (default 4.5)",
+    )
+    p.add_argument("--before-hours", type=float, default=None, help="default 13.7 (the paper's)")
+    p.add_argument("--after-hours", type=float, default=None, help="default 26.7 (the paper's)")
+    p.add_argument("--no-baselines", action="store_true", help="skip never-call / always-call")
+    p.add_argument("--no-video", action="store_true", help="skip the sample-episode video")
+    p.add_argument("--out", type=Path, default=None, help="default: runs/<scenario>-seed<S>")
+    p.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run(args: argparse.Namespace) -> int:
+    import json
+
+    from sim.experiment import Experiment, format_table, load_experiment_config
+    from sim.scenario import load_scenario, scenario_path
+
+    path = scenario_path(args.scenario)
+    scenario = load_scenario(path)
+    overrides = {
+        "learn_days": args.learn_days,
+        "hours_per_day": args.hours_per_day,
+        "before_hours": args.before_hours,
+        "after_hours": args.after_hours,
+    }
+    if args.no_baselines:
+        overrides["baselines"] = False
+    if args.no_video:
+        overrides["sample_videos"] = 0
+    try:
+        config = load_experiment_config(scenario, overrides, file=str(path))
+    except UcqlError as exc:
+        raise UcqlError(f"{exc} (from the scenario or the command line)") from None
+    if args.mode == "fast":
+        from sim.experiment_runner import fast_session_runner as runner
+    else:
+        from sim.experiment_runner import rendered_session_runner as runner
+    out = args.out or Path("runs") / f"{scenario.name}-seed{args.seed}"
+    experiment = Experiment(
+        scenario,
+        out,
+        seed=args.seed,
+        mode=args.mode,
+        config=config,
+        runner=runner,
+        agent_config=scenario.agent,
+        scenario_file=str(path),
+        progress=not args.quiet,
+    )
+    metrics = experiment.run(resume=args.resume)
+    video = None
+    if config.sample_videos > 0 and (out / "samples.json").exists():
+        from sim.replay import render_samples
+
+        samples = json.loads((out / "samples.json").read_text())["samples"]
+        video = out / "episodes.mp4"
+        print(f"rendering {len(samples)} sample episodes to {video} ...", file=sys.stderr)
+        render_samples(scenario, samples, video)
+    print(format_table(metrics))
+    pictures = [
+        "q_before.png",
+        "q_after.png",
+        "accuracy.png",
+        "learning_curve.png",
+        "trajectories.png",
+    ]
+    print(
+        f"\nwrote {out}/: metrics.json, episodes.jsonl, q_before.npz, q_after.npz, "
+        + ", ".join(p for p in pictures if (out / p).exists())
+        + (f", {video.name}" if video else "")
+    )
+    return 0

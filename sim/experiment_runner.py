@@ -1,0 +1,196 @@
+"""Session runners for the experiment: one simulated opening day of the lobby per call.
+
+The fast runner is ``sim.fast.FastSimulation`` (no rendering) plus two taps the experiment needs
+beyond the episode log: each episode's walking path (for the lobby trajectory map) and, for a few
+episodes, every person's pose each tick (so a video can be rendered from a fast run).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from sim.experiment import Policy, SessionResult
+from sim.fast import FastSimulation
+from sim.policies import make_agent
+from sim.replay import person_frame
+from sim.scenario import Scenario
+from ucql.agent import UCQLAgent
+from ucql.stats import ConfusionMatrix
+
+__all__ = ["fast_session_runner", "rendered_session_runner"]
+
+_PATH_PERIOD = 0.5  # s between path points on the trajectory map
+_SAMPLE_EPISODES = 2  # episodes per session whose poses are kept for videos
+
+
+class _Tap:
+    """Wraps the EpisodeRecorder: passes everything through, and keeps paths and poses."""
+
+    def __init__(self, inner: Any, lobby: Any, keep_samples: bool) -> None:
+        self.inner = inner
+        self.lobby = lobby
+        self.paths: dict[int, list[list[float]]] = {}
+        self._last: dict[int, float] = {}
+        self.keep_samples = keep_samples
+        self.sampled: dict[int, list[dict[str, Any]]] = {}
+        self._action = ""
+
+    def update(self, t: float, views: Any, events: Any) -> None:
+        events = list(events)
+        for e in events:
+            if e.kind == "act" and e.action is not None:
+                self._action = e.action.symbol
+        for v in views:
+            if not v.sensed:
+                continue
+            if t - self._last.get(v.id, -1e9) >= _PATH_PERIOD:
+                self.paths.setdefault(v.id, []).append(
+                    [round(t, 2), round(v.position[0], 3), round(v.position[1], 3)]
+                )
+                self._last[v.id] = t
+            if self.keep_samples and (v.id in self.sampled or len(self.sampled) < _SAMPLE_EPISODES):
+                frames = self.sampled.setdefault(v.id, [])
+                frames.append(
+                    {
+                        "t": round(t, 3),
+                        "action": self._action,
+                        "people": [person_frame(p) for p in self.lobby.crowd.people],
+                    }
+                )
+        self.inner.update(t, views, events)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.inner, name)
+
+
+def fast_session_runner(
+    scenario: Scenario,
+    seed: np.random.SeedSequence,
+    agent: UCQLAgent | None,
+    policy: Policy,
+    hours: float,
+    progress: Callable[[float, int], None],
+) -> SessionResult:
+    """One fast session. ``agent`` None means a baseline named by ``policy``."""
+    sim_seed = int(seed.generate_state(1)[0])
+    if agent is None:
+        rng = np.random.default_rng(seed.spawn(1)[0])
+        agent = make_agent(policy.replace("_", "-"), scenario, rng).agent
+    sim = FastSimulation(scenario, sim_seed, agent)
+    tap = _Tap(sim.episodes, sim.lobby, keep_samples=True)
+    sim.episodes = tap
+    sim.run(hours, progress=lambda t: progress(t, len(tap.inner.episodes)))
+    result = sim.result()
+    return _result(hours, result.recorder, result.summary, tap)
+
+
+def _at(path: list[list[float]], t: float) -> list[float]:
+    if not path:
+        return [float("nan"), float("nan")]
+    best = min(path, key=lambda p: abs(p[0] - t))
+    return [best[1], best[2]]
+
+
+class _WorldCamera:
+    """The simulated D435 as a ucql.devices.Camera (the protocol the hardware camera has)."""
+
+    def __init__(self, world: Any) -> None:
+        self.world = world
+
+    def read(self) -> Any:
+        return self.world.render_rgbd()
+
+
+def rendered_session_runner(
+    scenario: Scenario,
+    seed: np.random.SeedSequence,
+    agent: UCQLAgent | None,
+    policy: Policy,
+    hours: float,
+    progress: Callable[[float, int], None],
+) -> SessionResult:
+    """One session with every tick rendered: D435 frames -> tracker -> estimator -> agent ->
+    the MuJoCo robot, which the lobby's people react to. Same people and seeds as fast mode;
+    stretches with nobody in the lobby are skipped (the camera would see an empty room)."""
+    import math
+
+    from sim.episodes import EpisodeRecorder
+    from sim.world import LobbyWorld
+    from ucql.estimator import DecisionStatePredictor
+    from ucql.perception import DepthPeopleTracker
+    from ucql.perception_adapter import CameraPerception
+    from ucql.reward import RewardFunction
+    from ucql.runtime import Runtime
+
+    sim_seed = int(seed.generate_state(1)[0])
+    if agent is None:
+        rng = np.random.default_rng(seed.spawn(1)[0])
+        agent = make_agent(policy.replace("_", "-"), scenario, rng).agent
+    world = LobbyWorld(scenario, seed=sim_seed)
+    try:
+        perception = CameraPerception(
+            _WorldCamera(world), DepthPeopleTracker(), DecisionStatePredictor()
+        )
+        runtime = Runtime(perception, agent, world.robot, RewardFunction(scenario.reward))
+        recorder = EpisodeRecorder.for_scenario(scenario)
+        tap = _Tap(recorder, world.lobby, keep_samples=True)
+        dt = scenario.crowd.dt
+        t_end = hours * 3600.0
+        runtime.tick(world.time)
+        next_report = 60.0
+        while world.time < t_end - 1e-9:
+            t = world.time
+            if world.lobby.is_empty:
+                end = runtime.action_end_time
+                target = min(
+                    world.lobby.next_event_time() - dt, t_end, math.inf if end is None else end
+                )
+                if target > t + dt:
+                    world.lobby.skip_to(target)
+                    world.robot.update(target)
+                    world.step(dt)  # one rendered tick at the new time
+                    runtime.tick(world.time)
+                    tap.update(world.time, world.lobby.views, world.lobby.pop_events())
+                    continue
+            world.step(dt)
+            runtime.tick(world.time)
+            tap.update(world.time, world.lobby.views, world.lobby.pop_events())
+            if world.time >= next_report:
+                progress(world.time, len(recorder.episodes))
+                next_report = world.time + 60.0
+        recorder.close_all()
+        summary = recorder.summary(hours)
+    finally:
+        world.close()
+    return _result(hours, recorder, summary, tap)
+
+
+def _result(hours: float, recorder: Any, summary: dict[str, Any], tap: _Tap) -> SessionResult:
+    episodes, samples = [], []
+    for e in recorder.episodes:
+        record = e.to_dict()
+        path = [
+            p for p in tap.paths.get(e.person_id, []) if e.t_start - 1e-6 <= p[0] <= e.t_end + 1e-6
+        ]
+        record["path"] = path
+        record["discomfort_events"] = [
+            {"t": t, "action": a, "position": _at(path, t)} for t, a in record["discomfort"]
+        ]
+        episodes.append(record)
+        frames = tap.sampled.get(e.person_id)
+        if frames:
+            clip = [f for f in frames if e.t_start - 1e-6 <= f["t"] <= e.t_end + 1e-6]
+            if clip:
+                samples.append(
+                    {
+                        "episode": f"episode {e.index} ({e.intention})",
+                        "cell": record["cell"],
+                        "frames": clip,
+                    }
+                )
+    s = summary
+    matrix = ConfusionMatrix(s["tp"], s["fp"], s["fn"], s["tn"])
+    return SessionResult(hours, episodes, matrix, s["n_used"], s["n_discomfort"], samples)
