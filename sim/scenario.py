@@ -866,6 +866,10 @@ class ExperimentConfig:
     after_hours: float = 26.7
     baselines: bool = True  # never-call and always-call on After's passersby
     sample_videos: int = 3  # episodes kept (poses) for the video
+    # How Q_A acts in the After test. "softmax" at its learned per-state temperatures is the
+    # paper's policy; "greedy" exploits Q_A (states it barely visited then wait instead of
+    # drawing at T ~ 1 among ten actions, six of which speak).
+    after_policy: Literal["softmax", "greedy"] = "softmax"
 
     def __post_init__(self) -> None:
         for name in ("learn_days", "hours_per_day", "before_hours", "after_hours"):

@@ -22,6 +22,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "render": ("sim.commands.render", "render D435 colour/depth frames, video and ground truth"),
     "simulate": ("sim.commands.simulate", "fast lobby hours with a policy: accuracy, N_u, N_d"),
     "experiment": ("sim.commands.experiment", "the paper's experiment: learn, test, compare"),
+    "eval": ("sim.commands.eval", "evaluate a saved policy with learning off"),
+    "regress": ("sim.commands.regress", "re-check learned policies against a baseline file"),
 }
 
 

@@ -9,12 +9,19 @@ The paper gives no values. Ours compare the *current* passerby state of the two 
 states (s_ij -> j). Defaults, chosen for the paper's task (attract people who will use the tablet,
 do not drive others away):
 
-- V_a: speaking to someone costs a little (a call that achieves nothing should lose to waiting);
-  gestures cost less. The paper's commented-out r_C = 1 / r_H = 10 motivate the goal values.
+- V_a: speaking to someone costs (a call that achieves nothing must lose to waiting, and by
+  more than the softmax temperature, or a lightly trained state keeps calling): greetings and
+  small talk 4, goodbye 3, explaining the service 1.5 (it is the call that pays off when
+  someone has arrived); gestures cost almost nothing.
 - V_s: a passerby who was paying attention (looking, hesitating, approaching) and then turns
-  away or leaves right after the robot acted is the discomfort signal we can observe.
-- V_g: each step up the engagement funnel Passing By < Look At < Hesitating < Approaching <
-  Established is worth goal_value_per_rank; reaching Established adds r_H = 10.
+  away or leaves right after the robot acted is the discomfort signal we can observe; leaving
+  while passing by is penalised less (crossers leave anyway, but a startled one leaves sooner).
+- V_g: each step up the engagement funnel Passing By = Look At < Hesitating < Approaching <
+  Established is worth goal_value_per_rank = 2 (a glance is not progress toward the tablet);
+  reaching Established adds 15 (the paper's commented-out r_H = 10 motivates the size).
+
+These defaults were chosen in simulation on paper_lobby (docs/reward_design.md): with them the
+learned Q_A waits for crossers and explains the service to people who hesitate or arrive.
 """
 
 from __future__ import annotations
@@ -29,12 +36,12 @@ __all__ = ["RewardConfig", "RewardFunction", "RewardTerms"]
 
 def _default_action_values() -> dict[Action, float]:
     calls = {
-        Action.GREET: -0.3,
-        Action.SAY_SORRY: -0.3,
-        Action.SAY_EXCUSE_ME: -0.3,
-        Action.SAY_RAINY: -0.3,
-        Action.EXPLAIN_SERVICE: -0.3,
-        Action.SAY_GOODBYE: -0.1,
+        Action.GREET: -4.0,
+        Action.SAY_SORRY: -4.0,
+        Action.SAY_EXCUSE_ME: -4.0,
+        Action.SAY_RAINY: -4.0,
+        Action.EXPLAIN_SERVICE: -1.5,
+        Action.SAY_GOODBYE: -3.0,
     }
     gestures = {Action.LOOK_AT: -0.05, Action.JOY_MOTION: -0.1, Action.BLINK: -0.05}
     return {**calls, **gestures}
@@ -45,6 +52,7 @@ def _default_discomfort() -> dict[str, float]:
         "look_at->leaving": 3.0,
         "hesitating->leaving": 3.0,
         "approaching->leaving": 3.0,
+        "passing_by->leaving": 2.0,
         "look_at->passing_by": 1.0,
         "hesitating->passing_by": 1.0,
         "approaching->passing_by": 1.5,
@@ -56,10 +64,10 @@ def _default_goal_rank() -> dict[PasserbyState, int]:
     return {
         s.NOT_FOUND: 0,
         s.PASSING_BY: 1,
-        s.LOOK_AT: 2,
-        s.HESITATING: 3,
-        s.APPROACHING: 4,
-        s.ESTABLISHED: 5,
+        s.LOOK_AT: 1,
+        s.HESITATING: 2,
+        s.APPROACHING: 3,
+        s.ESTABLISHED: 4,
         s.LEAVING: 0,
     }
 

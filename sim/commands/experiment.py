@@ -29,6 +29,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--before-hours", type=float, default=None, help="default 13.7 (the paper's)")
     p.add_argument("--after-hours", type=float, default=None, help="default 26.7 (the paper's)")
+    p.add_argument(
+        "--after-policy",
+        choices=("softmax", "greedy"),
+        default=None,
+        help="how Q_A acts in the After test (default softmax, the paper's)",
+    )
     p.add_argument("--no-baselines", action="store_true", help="skip never-call / always-call")
     p.add_argument("--no-video", action="store_true", help="skip the sample-episode video")
     p.add_argument("--out", type=Path, default=None, help="default: runs/<scenario>-seed<S>")
