@@ -12,7 +12,6 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from ucql.config import from_mapping
 from ucql.errors import ConfigError, UcqlError
