@@ -248,7 +248,8 @@ class Experiment:
 
     def _freeze(self, learner: UCQLAgent) -> UCQLAgent:
         """Q_A: the learned table and temperatures, learning off (the paper's After test)."""
-        cfg = AgentConfig(**{**asdict(self.agent_config), "learning": False})
+        policy = self.config.after_policy
+        cfg = AgentConfig(**{**asdict(self.agent_config), "learning": False, "policy": policy})
         return UCQLAgent(
             cfg, None, learner.q.copy(), learner.temperatures.copy(), learner.update_counts.copy()
         )
@@ -324,7 +325,12 @@ class Experiment:
             q_after.q,
             q_after.temperatures,
             q_after.update_counts,
-            {"name": "Q_A", **meta, "learn_days": self.config.learn_days},
+            {
+                "name": "Q_A",
+                **meta,
+                "learn_days": self.config.learn_days,
+                "after_policy": self.config.after_policy,
+            },
         )
         plot_q_heatmap(
             initial_q_function(cfg.q_c, cfg.q_h), self.out / "q_before.png", "Q_B (before learning)"

@@ -149,8 +149,7 @@ def rendered_session_runner(
                     world.lobby.next_event_time() - dt, t_end, math.inf if end is None else end
                 )
                 if target > t + dt:
-                    world.lobby.skip_to(target)
-                    world.robot.update(target)
+                    world.skip_to(target)
                     world.step(dt)  # one rendered tick at the new time
                     runtime.tick(world.time)
                     tap.update(world.time, world.lobby.views, world.lobby.pop_events())

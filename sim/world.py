@@ -222,6 +222,16 @@ class LobbyWorld:
         self._pose_people()
         self._forward()
 
+    def skip_to(self, until: float) -> None:
+        """Jump an empty lobby's clock (and the robot's) to ``until``: nothing to simulate or
+        render until the next arrival, but commands started afterwards must be timed now."""
+        self.lobby.skip_to(until)
+        self.robot_physics.data.ptr.time = until
+        self.robot.update(until)
+        self.robot.started.clear()  # nobody was there to see what the robot started
+        self._pose_people()
+        self._forward()
+
     def robot_output(self) -> RobotOutput:
         """What the robot shows people now: the command it started since the last step (label,
         utterance, motion, LED change, look-at point in the world), moving, speaking."""

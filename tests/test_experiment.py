@@ -196,3 +196,24 @@ def test_the_table_reads_like_the_papers(scenario, tmp_path):
         "p =",
     ):
         assert word in table
+
+
+def test_the_after_test_can_exploit_q_a_greedily(scenario, tmp_path):
+    seen = []
+
+    class Spy(ScriptedRunner):
+        def __call__(self, scenario, seed, agent, policy, hours, progress):
+            seen.append((policy, None if agent is None else agent.config.policy))
+            return super().__call__(scenario, seed, agent, policy, hours, progress)
+
+    config = ExperimentConfig(
+        learn_days=1,
+        hours_per_day=2.0,
+        before_hours=2.0,
+        after_hours=2.0,
+        baselines=False,
+        sample_videos=0,
+        after_policy="greedy",
+    )
+    Experiment(scenario, tmp_path, seed=1, config=config, runner=Spy(), progress=False).run()
+    assert seen == [("agent", "softmax"), ("agent", "softmax"), ("agent", "greedy")]

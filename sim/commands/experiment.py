@@ -55,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
         "hours_per_day": args.hours_per_day,
         "before_hours": args.before_hours,
         "after_hours": args.after_hours,
+        "after_policy": args.after_policy,
     }
     if args.no_baselines:
         overrides["baselines"] = False
