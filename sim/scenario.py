@@ -18,6 +18,7 @@ from typing import Any, Literal
 import numpy as np
 
 from sim.layout import Layout
+from sim.perception_model import PerceptionNoiseConfig
 from sim.routes import Point, RouteItem, blocking_obstacle, layout_obstacles
 from ucql.actions import Action
 from ucql.agent import AgentConfig
@@ -898,6 +899,8 @@ class Scenario:
     reward: RewardConfig = field(default_factory=RewardConfig)
     agent: AgentConfig = field(default_factory=AgentConfig)
     experiment: ExperimentConfig = field(default_factory=ExperimentConfig)
+    # The fast path's perception-noise model, fitted on rendered frames (ucql fit-perception).
+    perception: PerceptionNoiseConfig = field(default_factory=PerceptionNoiseConfig)
 
     def __post_init__(self) -> None:
         self._check_places()

@@ -20,10 +20,15 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "policy": ("ucql.commands.policy", "show, render or initialise a Q-table policy file"),
     "view": ("sim.commands.view", "open MuJoCo's interactive viewer on a running lobby"),
     "render": ("sim.commands.render", "render D435 colour/depth frames, video and ground truth"),
+    "perception-eval": ("sim.commands.perception_eval", "score tracker + estimator vs truth"),
+    "fit-perception": ("sim.commands.fit_perception", "fit the fast path's perception noise"),
     "simulate": ("sim.commands.simulate", "fast lobby hours with a policy: accuracy, N_u, N_d"),
     "experiment": ("sim.commands.experiment", "the paper's experiment: learn, test, compare"),
     "eval": ("sim.commands.eval", "evaluate a saved policy with learning off"),
     "regress": ("sim.commands.regress", "re-check learned policies against a baseline file"),
+    "run": ("ucql.commands.run", "run the UCQL runtime on the sim or real backend (run config)"),
+    "record": ("sim.commands.record", "record the simulated D435 as a RealSense .db3 recording"),
+    "sim-robot": ("sim.commands.sim_robot", "serve the Sota robot protocol with the sim robot"),
 }
 
 

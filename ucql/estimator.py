@@ -7,15 +7,23 @@ looking at the robot) and kept in configuration so they can be calibrated agains
 simulator's ground truth. Movement is weighted above gaze (Michalowski et al. 2006).
 
 Rules, first match wins (after smoothing):
-  Established  close (< established_distance) and slow for at least established_dwell
+  Established  close (< established_distance, or within service_radius of service_point when
+               one is set) and slow for at least established_dwell
   Approaching  moving toward the robot: radial speed < -approach_speed, heading within
-               approach_angle of the robot
+               approach_angle of the robot, and (when the head yaw is known) the head within
+               approach_look_angle of it: a path that merely points at the robot is not enough
   Leaving      moving away: radial speed > leave_speed, heading within leave_angle of "away"
+               (with leave_requires_engagement: only after an engaged state, within
+               leave_memory seconds)
   Hesitating   slow (< hesitate_speed) within hesitate_distance, for at least hesitate_dwell
   Look At      the head turned to the robot (|yaw| < look_angle) for at least look_dwell
   Passing By   anyone else in view
 A new state must persist for min_state_duration before it is reported (debouncing noisy
 tracks); losing the track reports Not Found at once.
+
+The defaults were calibrated on rendered paper_lobby runs against sim.behaviour's ground-truth
+phase (``ucql perception-eval``); there Leaving follows engagement, so that evaluation also sets
+``leave_requires_engagement`` (off by default: walking away from the robot is Leaving).
 """
 
 from __future__ import annotations
@@ -50,19 +58,19 @@ _PRIORITY = {
 @dataclass(frozen=True)
 class EstimatorConfig:
     established_distance: float = 1.3  # m, robot to person (horizontal)
-    established_speed: float = 0.3  # m/s
-    established_dwell: float = 0.8  # s
-    approach_speed: float = 0.25  # m/s toward the robot
+    established_speed: float = 0.4  # m/s
+    established_dwell: float = 0.3  # s
+    approach_speed: float = 0.15  # m/s toward the robot
     approach_angle_deg: float = 40.0
-    approach_max_distance: float = 6.0
-    leave_speed: float = 0.3  # m/s away from the robot
-    leave_angle_deg: float = 55.0
-    hesitate_speed: float = 0.45  # m/s
+    approach_max_distance: float = 5.0
+    leave_speed: float = 0.45  # m/s away from the robot
+    leave_angle_deg: float = 65.0
+    hesitate_speed: float = 0.6  # m/s
     hesitate_distance: float = 4.5  # m
-    hesitate_dwell: float = 0.6  # s
-    look_angle_deg: float = 25.0  # |head yaw relative to the robot|
-    look_dwell: float = 0.3  # s
-    min_state_duration: float = 0.3  # s a new state must persist
+    hesitate_dwell: float = 0.2  # s
+    look_angle_deg: float = 15.0  # |head yaw relative to the robot|
+    look_dwell: float = 0.8  # s
+    min_state_duration: float = 0.1  # s a new state must persist
     velocity_window: float = 0.5  # s of history for the velocity estimate
     history: float = 10.0  # s of history kept per track
     switch_margin: float = 1.0  # s another person must out-rank the target before a switch
@@ -74,7 +82,7 @@ class EstimatorConfig:
     leave_memory: float = 30.0
     # Approaching only with the head on the robot (|yaw| below this) when the yaw is known:
     # someone whose path merely points at the robot looks where they are going. None: off.
-    approach_look_angle_deg: float | None = None
+    approach_look_angle_deg: float | None = 20.0
     # Where the service is used (the tablet), robot frame: when set, Established means slow
     # within service_radius of it rather than within established_distance of the robot.
     service_point: tuple[float, float] | None = None

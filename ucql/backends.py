@@ -1,0 +1,213 @@
+"""The two backends behind ``backend: sim | real``: what differs, and nothing else.
+
+A backend supplies a camera-fed ``Perception``, a ``Robot`` and a clock. Everything above
+(runtime, agent, reward, decoder, run log) is built once, the same way, by ``ucql.session``.
+
+- ``SimBackend``: a ``sim.world.LobbyWorld`` (imported here, lazily, so ``ucql`` never loads
+  the simulator unless asked); its D435 renders the frames and its Sota-like controller is the
+  robot; simulated time advances one tick per loop, as fast as the machine goes.
+- ``RealBackend``: ``RealSenseCamera`` (live or a recording) and ``SotaClient`` over TCP; wall
+  time, paced to ``tick_hz`` (default the camera's frame rate, so a recording plays at its own
+  speed). Device faults surface here as events and as lost commands, never as exceptions.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Protocol
+
+import numpy as np
+
+from ucql.devices import RGBDFrame, Robot
+from ucql.errors import ConfigError, HardwareError
+from ucql.estimator import DecisionStatePredictor
+from ucql.perception_adapter import CameraPerception, FrameHook, Tracker
+from ucql.run_config import MountConfig, RunConfig
+
+__all__ = ["Backend", "RealBackend", "SimBackend", "build_backend", "resolve_mount"]
+
+EventSink = Callable[[str], None]
+
+
+class Backend(Protocol):
+    name: str
+    perception: CameraPerception
+    robot: Robot
+    tick_hz: float
+
+    def next_tick(self) -> float:
+        """Advance to the next tick and return its run time (seconds since the start)."""
+        ...
+
+    def lost_command(self) -> str | None:
+        """Why the robot lost the running command (connection dropped), once; else None."""
+        ...
+
+    @property
+    def ended(self) -> bool:
+        """True when no frame will ever come again (a playback file has ended)."""
+        ...
+
+    def describe(self) -> str: ...
+
+    def device_stats(self) -> dict[str, dict[str, int]]:
+        """Counters of the devices (frames, stalls, reconnects, ...) for the run summary."""
+        ...
+
+    def close(self) -> None: ...
+
+
+class _WorldCamera:
+    """The simulated D435 as a ``ucql.devices.Camera``."""
+
+    def __init__(self, world) -> None:  # sim.world.LobbyWorld (not imported at module level)
+        self.world = world
+
+    def read(self) -> RGBDFrame | None:
+        return self.world.render_rgbd()
+
+
+class SimBackend:
+    name = "sim"
+
+    def __init__(
+        self, config: RunConfig, tracker: Tracker, on_frame: FrameHook | None = None
+    ) -> None:
+        from sim.scenario import load_scenario, scenario_path
+        from sim.world import LobbyWorld
+
+        scenario = load_scenario(scenario_path(config.scenario))
+        self.world = LobbyWorld(scenario, seed=config.seed)
+        self.tick_hz = config.tick_hz or 1.0 / scenario.crowd.dt
+        self._dt = 1.0 / self.tick_hz
+        self.perception = CameraPerception(
+            _WorldCamera(self.world), tracker, DecisionStatePredictor(config.estimator), on_frame
+        )
+        self.robot: Robot = self.world.robot
+
+    def next_tick(self) -> float:
+        self.world.step(self._dt)
+        return self.world.time
+
+    def lost_command(self) -> str | None:
+        return None  # the simulated robot is in-process: it cannot drop a command
+
+    @property
+    def ended(self) -> bool:
+        return False
+
+    def describe(self) -> str:
+        return f"sim: {self.world.scenario.name} (seed {self.world.seed}) at {self.tick_hz:g} Hz"
+
+    def device_stats(self) -> dict[str, dict[str, int]]:
+        return {}
+
+    def close(self) -> None:
+        self.world.close()
+
+
+class RealBackend:
+    name = "real"
+
+    def __init__(
+        self,
+        config: RunConfig,
+        tracker: Tracker,
+        on_event: EventSink,
+        on_frame: FrameHook | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        from ucql.hardware.realsense import RealSenseCamera
+        from ucql.hardware.sota_client import SotaClient
+
+        cam, rob = config.camera, config.robot
+        assert cam is not None and rob is not None  # RunConfig guarantees both for real
+        self._clock = clock
+        self.camera = RealSenseCamera(cam, resolve_mount(config), on_event=on_event, clock=clock)
+        self.client = SotaClient(
+            rob.host,
+            rob.port,
+            connect_timeout=rob.connect_timeout_s,
+            request_timeout=rob.request_timeout_s,
+            backoff_initial=rob.backoff_initial_s,
+            backoff_max=rob.backoff_max_s,
+            on_event=on_event,
+            clock=clock,
+        )
+        self.robot: Robot = self.client
+        self.camera.open()
+        self.client.connect()
+        self.tick_hz = float(config.tick_hz or self.camera.fps)
+        self.perception = CameraPerception(
+            self.camera, tracker, DecisionStatePredictor(config.estimator), on_frame
+        )
+        self._heartbeat = rob.heartbeat_s
+        self._t0 = clock()
+        self._next = self._t0
+        self._last_heartbeat = self._t0
+
+    def next_tick(self) -> float:
+        period = 1.0 / self.tick_hz
+        now = self._clock()
+        if now < self._next:
+            time.sleep(self._next - now)
+            now = self._clock()
+        # Behind schedule (a slow tick): carry on from now rather than bursting to catch up.
+        self._next = max(self._next + period, now)
+        return now - self._t0
+
+    def lost_command(self) -> str | None:
+        now = self._clock()
+        if now - self._last_heartbeat >= self._heartbeat:
+            self._last_heartbeat = now
+            self.client.status()  # notices a dead link mid-action, not only at its end
+        return self.client.take_lost_command()
+
+    @property
+    def ended(self) -> bool:
+        return self.camera.ended
+
+    def describe(self) -> str:
+        cam = self.camera.config
+        source = f"playback {cam.playback}" if cam.playback else f"D435 {cam.serial or '(any)'}"
+        return f"real: {source}; Sota at {self.client.host}:{self.client.port}; {self.tick_hz:g} Hz"
+
+    def device_stats(self) -> dict[str, dict[str, int]]:
+        return {"camera": dict(self.camera.stats), "robot": dict(self.client.stats)}
+
+    def close(self) -> None:
+        self.camera.close()
+        self.client.close()
+
+
+def resolve_mount(config: RunConfig) -> np.ndarray:
+    """robot_from_optical of the camera: configured, or from the recording's metadata."""
+    cam = config.camera
+    assert cam is not None
+    if isinstance(cam.mount, MountConfig):
+        return cam.mount.robot_from_optical()
+    from ucql.hardware.rs_recording import read_metadata
+
+    assert cam.playback is not None
+    try:
+        matrix = read_metadata(cam.playback)["robot_from_optical"]
+        return MountConfig(
+            matrix=tuple(tuple(float(v) for v in row) for row in matrix)
+        ).robot_from_optical()
+    except (HardwareError, KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(
+            f"'recording', but the recording's metadata has no usable robot_from_optical ({exc})",
+            key="camera.mount",
+        ) from None
+
+
+def build_backend(
+    config: RunConfig,
+    tracker: Tracker,
+    on_event: EventSink,
+    on_frame: FrameHook | None = None,
+) -> Backend:
+    if config.backend == "sim":
+        return SimBackend(config, tracker, on_frame)
+    return RealBackend(config, tracker, on_event, on_frame)

@@ -1,0 +1,86 @@
+"""``ucql run CONFIG [--learn|--no-learn] [--policy FILE] [--out DIR] [--seconds S]``.
+
+Starts the runtime on the backend the config names (``backend: sim | real``); nothing else
+changes between the two. Writes into the run folder as it goes (events.jsonl, ticks.jsonl,
+actions.jsonl, policy.npz checkpoints) and summary.json at the end. SIGINT/SIGTERM end the
+run cleanly: the running action is aborted, the robot stopped, the policy saved.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import logging
+import signal
+import sys
+from pathlib import Path
+from types import FrameType
+
+from ucql.errors import ConfigError
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", help="run config (YAML): backend sim or real, camera, robot, ...")
+    learn = p.add_mutually_exclusive_group()
+    learn.add_argument(
+        "--learn",
+        dest="learning",
+        action="store_const",
+        const=True,
+        default=None,
+        help="update Q while running (overrides the config)",
+    )
+    learn.add_argument(
+        "--no-learn",
+        dest="learning",
+        action="store_const",
+        const=False,
+        help="keep Q fixed (the paper's test condition)",
+    )
+    p.add_argument("--policy", metavar="FILE", help="start from this policy file (.npz)")
+    p.add_argument("--out", metavar="DIR", help="run folder (overrides the config's out)")
+    p.add_argument("--seconds", type=float, help="stop after this much run time")
+    p.add_argument("--quiet", action="store_true", help="do not echo events to stderr")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ucql.run_config import load_run_config
+    from ucql.session import Session
+
+    config = load_run_config(args.config)
+    overrides = {}
+    if args.learning is not None:
+        overrides["learning"] = args.learning
+    if args.policy is not None:
+        if not Path(args.policy).is_file():
+            raise ConfigError(f"file not found: {args.policy}", key="--policy")
+        overrides["policy"] = str(Path(args.policy).resolve())
+    if args.out is not None:
+        overrides["out"] = args.out
+    if args.seconds is not None:
+        if args.seconds <= 0:
+            raise ConfigError("must be positive", key="--seconds")
+        overrides["seconds"] = args.seconds
+    config = dataclasses.replace(config, **overrides)
+    if not args.quiet:
+        logging.basicConfig(level=logging.WARNING, format="%(message)s", stream=sys.stderr)
+        logging.getLogger("ucql.run").setLevel(logging.INFO)
+
+    session = Session(config)
+
+    def _stop(signum: int, frame: FrameType | None) -> None:
+        session.request_stop(f"stopped by signal {signal.Signals(signum).name}")
+
+    previous = {s: signal.signal(s, _stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        summary = session.run()
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    print(
+        f"run ended ({summary.reason}) after {summary.seconds:.1f} s: {summary.ticks} ticks "
+        f"({summary.skipped_ticks} skipped), {summary.actions} actions, {summary.updates} "
+        f"updates, {summary.failed_actions} not executed, {summary.aborted_actions} aborted; "
+        f"files in {summary.out_dir}"
+    )
+    return 0
