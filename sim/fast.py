@@ -56,6 +56,12 @@ PRIORITY = {
 _NOBODY = Percept(S.NOT_FOUND, None, None, "nobody in view")
 
 
+#: The estimator as the simulated lobby's robot runs it: Leaving only after engagement, which is
+#: what the behaviour model's ground truth means by it (a crosser who never looked is Passing By
+#: until out of view).
+_LOBBY_ESTIMATOR = EstimatorConfig(leave_requires_engagement=True)
+
+
 class LogicalRobot:
     """A robot without a body (``ucql.devices.Robot``): busy for each command's duration, and
     what it shows people, as the MuJoCo robot would show it. The caller sets ``now``."""
@@ -204,7 +210,11 @@ class FastSimulation:
         perception_factory: PerceptionFactory | None = None,
         recorder: Recorder | None = None,
         reward: RewardFunction | None = None,
+        perception: str = "noisy",
     ) -> None:
+        """``perception``: "noisy" (default: the scenario's fitted perception-noise model in
+        front of the estimator, so the fast path does not pretend perception is perfect) or
+        "truth" (the addressed person's ground-truth phase). A ``perception_factory`` wins."""
         from sim.policies import make_agent
 
         self.scenario = scenario
@@ -213,6 +223,12 @@ class FastSimulation:
         self.lobby = Lobby(scenario, st.behaviour, crowd_rng=st.crowd)
         self.robot = LogicalRobot(scenario)
         self.agent = agent if agent is not None else make_agent("q_b", scenario, st.agent).agent
+        if perception_factory is None and perception == "noisy":
+            from sim.perception_model import noisy_perception_factory
+
+            perception_factory = noisy_perception_factory(estimator_config=_LOBBY_ESTIMATOR)
+        elif perception_factory is None and perception != "truth":
+            raise ValueError(f"perception: must be 'noisy' or 'truth', got {perception!r}")
         self.perception = (
             perception_factory(self.lobby, scenario, st.perception)
             if perception_factory is not None

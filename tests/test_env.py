@@ -132,7 +132,7 @@ def test_the_env_meets_the_passersby_of_the_fast_simulation():
     while not trunc:
         obs, _, _, trunc, _ = env.step(call_when_seen(obs))
     agent = make_agent("always-call", scenario, streams(seed).agent).agent
-    fast = FastSimulation(scenario, seed, agent)
+    fast = FastSimulation(scenario, seed, agent, perception="truth")
     fast.run(hours)
     fast.result()
     cutoff = hours * 3600.0 - 120.0  # the two stop differently; compare all but the last minutes

@@ -146,7 +146,7 @@ def test_a_well_timed_greeting_wins_undecided_visitors_over():
     silent = fixed_policy(streams(0).agent, lambda cur: Action.WAIT)
     used = {}
     for name, agent in (("greeting", timed), ("silent", silent)):
-        sim = FastSimulation(undecided, 0, agent)
+        sim = FastSimulation(undecided, 0, agent, perception="truth")
         sim.run(4.0)
         used[name] = sim.result().summary
     assert used["greeting"]["n_used"] >= 3

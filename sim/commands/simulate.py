@@ -31,6 +31,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--greedy", action="store_true", help="q_b or FILE: take the best action")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--perception",
+        choices=("noisy", "truth"),
+        default="noisy",
+        help="noisy: the scenario's fitted perception-noise model + estimator (default); "
+        "truth: the robot sees each passerby's ground-truth state",
+    )
     p.add_argument("--json", action="store_true", help="print exactly one JSON object")
     p.add_argument(
         "--episodes",
@@ -54,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
         raise UcqlError(f"--hours: must be a number in (0, {MAX_HOURS:g}], got {args.hours}")
     scenario = load_scenario(scenario_path(args.scenario))
     spec = make_agent(args.policy, scenario, streams(args.seed).agent, greedy=args.greedy)
-    sim = FastSimulation(scenario, args.seed, spec.agent)
+    sim = FastSimulation(scenario, args.seed, spec.agent, perception=args.perception)
     bar = None
     if not args.no_progress:
         from tqdm import tqdm
@@ -84,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
         "mode": "fast",
         "policy": spec.name,
         "policy_detail": spec.description,
+        "perception": args.perception,
         "seed": args.seed,
         **result.summary,
         "wall_s": result.wall_s,
