@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 
 import numpy as np
 import pytest
@@ -312,15 +311,14 @@ def test_arrivals_are_poisson_at_the_configured_rates():
     assert arrivals.next_arrival_time() > 1000 * 3600.0
 
 
-def test_empty_lobby_time_is_skipped_so_ten_hours_run_in_seconds(paper):
+def test_advancing_ten_hours_spawns_the_arrivals_and_reaches_the_end(paper):
+    # Its speed (empty stretches skipped) is measured by benchmarks/crowd.py, not here.
     crowd = Crowd(paper, np.random.default_rng(0))
-    started = time.perf_counter()
     spawned = 0
     for _ in range(600):
         crowd.advance(min(crowd.time + 60.0, 10 * 3600.0))
         spawned += len(crowd.pop_spawned())
     assert spawned > 20
-    assert time.perf_counter() - started < 10.0
     assert crowd.time == pytest.approx(36000.0)
 
 

@@ -9,7 +9,6 @@ import dataclasses
 import functools
 import itertools
 import math
-import time
 
 import numpy as np
 import pytest
@@ -184,12 +183,10 @@ def test_the_same_seed_reproduces_the_episode_log_exactly():
 # ------------------------------------------------------------------ speed and calibration
 
 
-def test_ten_lobby_hours_take_under_ten_seconds():
-    sc = scenario("paper_lobby")
-    sim = FastSimulation(sc, 3)
-    started = time.perf_counter()
+def test_ten_lobby_hours_simulate_many_episodes():
+    # How fast: benchmarks/simulate.py (a ratio against a reference run beside it), not here.
+    sim = FastSimulation(scenario("paper_lobby"), 3)
     sim.run(10.0)
-    assert time.perf_counter() - started < 10.0
     assert sim.result().summary["episodes"] > 30
 
 
