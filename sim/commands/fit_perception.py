@@ -16,10 +16,9 @@ from pathlib import Path
 
 import yaml
 
+from sim.commands.lobby_source import RESOLUTIONS
 from ucql.errors import UcqlError
 from ucql.fileio import write_text_atomic
-
-RESOLUTIONS = ("424x240", "640x480", "848x480")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

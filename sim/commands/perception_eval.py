@@ -35,9 +35,9 @@ from typing import Any
 
 import numpy as np
 
+from sim.commands.lobby_source import RESOLUTIONS
 from ucql.errors import UcqlError
 
-RESOLUTIONS = ("424x240", "640x480", "848x480")
 BANDS = ((0.0, 2.0), (2.0, 4.0), (4.0, 6.0))
 MATCH_RADIUS = 0.5  # m
 CYCLE_S = 30.0

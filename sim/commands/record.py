@@ -18,72 +18,23 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
+from sim.commands.lobby_source import add_source_arguments, make_world, spawn_routes
 from ucql.errors import UcqlError
 from ucql.fileio import write_json_atomic
-
-RESOLUTIONS = ("424x240", "640x480", "848x480")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="scenario file or name (e.g. paper_lobby)")
     p.add_argument("--seconds", type=float, required=True, help="simulated seconds to record")
     p.add_argument("--out", required=True, type=Path, help="the recording, FILE.db3")
-    p.add_argument(
-        "--resolution",
-        choices=RESOLUTIONS,
-        default=None,
-        help="default: the scenario's render.resolution",
-    )
     p.add_argument("--fps", type=int, default=10, help="frames per simulated second (default 10)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument(
-        "--spawn",
-        action="append",
-        metavar="ROUTE",
-        default=None,
-        help="start with a person on this route (repeatable); default: one person "
-        "per arrival flow, so a short recording shows the scenario's passersby",
-    )
-    p.add_argument("--no-spawn", action="store_true", help="only the scenario's own arrivals")
+    add_source_arguments(p, "recording")
     p.add_argument(
         "--fast",
         action="store_true",
         help="write as fast as frames render: timestamps stay exact, but the file's own "
         "timeline (real-time players such as Intel's viewer) shrinks to the writing time",
     )
-
-
-def make_world(
-    scenario_name: str,
-    *,
-    seed: int = 0,
-    resolution: str | None = None,
-    spawn: Sequence[str] | None = None,
-) -> Any:
-    """The LobbyWorld a recording is made from (the same composition as ``ucql render``)."""
-    from sim.camera import D435Config
-    from sim.scenario import load_scenario, scenario_path
-    from sim.world import LobbyWorld
-
-    scenario = load_scenario(scenario_path(scenario_name))
-    r = scenario.render
-    config = D435Config(
-        resolution=resolution or r.resolution,
-        depth_noise=r.depth_noise,
-        shadows=r.shadows,
-        multisample=r.multisample,
-    )
-    world = LobbyWorld(scenario, seed=seed, camera_config=config)
-    routes = [f.route for f in scenario.crowd.flows] if spawn is None else list(spawn)
-    for route in routes:
-        if route not in world.crowd.route_names():
-            world.close()
-            raise UcqlError(
-                f"--spawn: no route {route!r} in {scenario_name} "
-                f"(routes: {', '.join(world.crowd.route_names())})"
-            )
-        world.crowd.spawn(route)
-    return world
 
 
 def simulated_frames(world: Any, n_frames: int, fps: int) -> Iterator[tuple[Any, list[Any]]]:
@@ -177,7 +128,7 @@ def record(
 
 
 def run(args: argparse.Namespace) -> int:
-    spawn = [] if args.no_spawn else args.spawn
+    spawn = spawn_routes(args)
     meta = record(
         args.scenario,
         args.seconds,

@@ -14,33 +14,17 @@ from pathlib import Path
 
 import numpy as np
 
+from sim.commands.lobby_source import add_source_arguments, make_world, spawn_routes
 from ucql.errors import UcqlError
 from ucql.fileio import write_json_atomic
-
-RESOLUTIONS = ("424x240", "640x480", "848x480")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="scenario file or name (e.g. paper_lobby)")
     p.add_argument("--seconds", type=float, required=True)
     p.add_argument("--out", required=True, type=Path)
-    p.add_argument(
-        "--resolution",
-        choices=RESOLUTIONS,
-        default=None,
-        help="default: the scenario's render.resolution",
-    )
     p.add_argument("--fps", type=float, default=10.0, help="frames per simulated second")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument(
-        "--spawn",
-        action="append",
-        metavar="ROUTE",
-        default=None,
-        help="start with a person on this route (repeatable); default: one person "
-        "per arrival flow, so a short render shows the scenario's passersby",
-    )
-    p.add_argument("--no-spawn", action="store_true", help="only the scenario's own arrivals")
+    add_source_arguments(p, "render")
     p.add_argument("--no-video", action="store_true")
 
 
@@ -58,29 +42,12 @@ def run(args: argparse.Namespace) -> int:
     import cv2
     from tqdm import tqdm
 
-    from sim.camera import D435Config
-    from sim.scenario import load_scenario, scenario_path
-    from sim.world import LobbyWorld
-
     if args.seconds <= 0 or args.fps <= 0:
         raise UcqlError("--seconds and --fps must be positive")
-    scenario = load_scenario(scenario_path(args.scenario))
-    r = scenario.render
-    config = D435Config(
-        resolution=args.resolution or r.resolution,
-        depth_noise=r.depth_noise,
-        shadows=r.shadows,
-        multisample=r.multisample,
+    world = make_world(
+        args.scenario, seed=args.seed, resolution=args.resolution, spawn=spawn_routes(args)
     )
-    world = LobbyWorld(scenario, seed=args.seed, camera_config=config)
-    routes = [] if args.no_spawn else (args.spawn or [f.route for f in scenario.crowd.flows])
-    for route in routes:
-        if route not in world.crowd.route_names():
-            raise UcqlError(
-                f"--spawn: no route {route!r} in {args.scenario} "
-                f"(routes: {', '.join(world.crowd.route_names())})"
-            )
-        world.crowd.spawn(route)
+    scenario, config = world.scenario, world.camera_config
     out: Path = args.out
     for sub in ("color", "depth", "depth_vis"):
         (out / sub).mkdir(parents=True, exist_ok=True)
