@@ -29,6 +29,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("ucql.commands.run", "run the UCQL runtime on the sim or real backend (run config)"),
     "record": ("sim.commands.record", "record the simulated D435 as a RealSense .db3 recording"),
     "sim-robot": ("sim.commands.sim_robot", "serve the Sota robot protocol with the sim robot"),
+    "sweep": ("sim.commands.sweep", "the protocol over scenarios, settings and seeds, in parallel"),
+    "learn-distributed": ("sim.commands.distributed", "distributed UCQL: lobbies on Ray, one Q"),
+    "tune-reward": ("sim.commands.tune_reward", "search V_a, V_s, V_g, q_C, q_H: Pareto N_u/N_d"),
 }
 
 

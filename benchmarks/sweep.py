@@ -1,0 +1,127 @@
+"""Sweep throughput with 1 and 2 workers, on the local process pool and on Ray.
+
+Run from the repository root: ``python -m benchmarks.sweep [--tasks 8]``. One sweep of
+``--tasks`` experiments (paper_lobby, one seed each, a short protocol: one learning day, Before
+2 h, After 4.5 h), run into a fresh folder by each backend with 1 and then 2 workers. The
+reference, measured in the same run: the same tasks one after another in this process (no pool,
+no Ray). Printed: tasks per minute, simulated lobby hours per wall second, the ratio to the
+reference and the speed-up from 1 to 2 workers (target at least 1.7x).
+
+What counts: everything a sweep pays, pool start-up and the workers' imports included. Ray's
+own start-up (``ray.init``, seconds) is paid once per sweep and shown apart; Ray's worker
+processes are warmed up with one task before timing, as they would be after a sweep's first
+task. Results are checked equal across all runs (same seeds -> same numbers).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+TARGET_SPEEDUP = 1.7
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tasks", type=int, default=8)
+    parser.add_argument("--no-ray", action="store_true")
+    args = parser.parse_args(argv)
+    root = str(Path(__file__).resolve().parent.parent)
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    from sim.experiment_job import run_experiment_job
+    from sim.sweep import SweepConfig, expand, run_sweep
+
+    protocol = {
+        "learn_days": 1.0,
+        "hours_per_day": 4.5,
+        "before_hours": 2.0,
+        "after_hours": 4.5,
+        "baselines": False,
+        "sample_videos": 0,
+    }
+    config = SweepConfig(name="bench", seeds=tuple(range(args.tasks)), experiment=protocol)
+    hours_per_task = 4.5 + 2.0 + 4.5
+
+    def tasks(out: Path):
+        return expand(config, out)
+
+    def quiet(_line: str) -> None:
+        pass
+
+    rows = []
+    results = []
+    with tempfile.TemporaryDirectory() as tmp:
+        base = Path(tmp)
+        t = time.perf_counter()
+        serial = [run_experiment_job(task.job)["metrics"] for task in tasks(base / "serial")]
+        ref_wall = time.perf_counter() - t
+        results.append(serial)
+        runs = [("local", 1), ("local", 2)]
+        ray_init = None
+        if not args.no_ray:
+            try:
+                import ray
+
+                t = time.perf_counter()
+                ray.init(num_cpus=2, include_dashboard=False, logging_level="WARNING")
+                ray_init = time.perf_counter() - t
+                warm = tasks(base / "warm")[:2]
+                run_sweep(warm, base / "warm", backend="ray", workers=2, progress=quiet)
+                runs += [("ray", 1), ("ray", 2)]
+            except ModuleNotFoundError:
+                print("ray not installed: pip install 'ucql-lobby[distributed]'")
+        for backend, workers in runs:
+            out = base / f"{backend}{workers}"
+            todo = tasks(out)
+            t = time.perf_counter()
+            r = run_sweep(todo, out, backend=backend, workers=workers, progress=quiet)
+            wall = time.perf_counter() - t
+            assert r.complete, r.failed
+            results.append([r.metrics[task.key] for task in todo])
+            rows.append((backend, workers, wall))
+        if ray_init is not None:
+            import ray
+
+            ray.shutdown()
+    same = all(res == results[0] for res in results)
+    n = args.tasks
+    print(
+        f"sweep benchmark: {n} tasks x {hours_per_task:g} lobby hours (paper_lobby, short "
+        f"protocol); reference = the same tasks serially in one process"
+    )
+    print(
+        f"{'backend':<8}{'workers':>8}{'wall s':>9}{'tasks/min':>11}{'sim-h/wall-s':>14}"
+        f"{'vs serial':>11}{'speed-up':>10}"
+    )
+    print(
+        f"{'serial':<8}{1:>8}{ref_wall:>9.2f}{60 * n / ref_wall:>11.1f}"
+        f"{n * hours_per_task / ref_wall:>14.2f}{1.0:>11.2f}{'':>10}"
+    )
+    one = {}
+    verdicts = []
+    for backend, workers, wall in rows:
+        if workers == 1:
+            one[backend] = wall
+        speed = one[backend] / wall if workers == 2 and backend in one else None
+        if speed is not None:
+            verdicts.append(
+                f"{backend} {speed:.2f}x ({'met' if speed >= TARGET_SPEEDUP else 'MISSED'})"
+            )
+        print(
+            f"{backend:<8}{workers:>8}{wall:>9.2f}{60 * n / wall:>11.1f}"
+            f"{n * hours_per_task / wall:>14.2f}{ref_wall / wall:>11.2f}"
+            f"{'' if speed is None else f'{speed:.2f}x':>10}"
+        )
+    if ray_init is not None:
+        print(f"ray.init (once per sweep, not in the rows): {ray_init:.1f} s")
+    print(f"target: 1 -> 2 workers >= {TARGET_SPEEDUP}x: " + "; ".join(verdicts))
+    print(f"results identical across serial, local and ray runs: {same}")
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

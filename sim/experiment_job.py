@@ -1,0 +1,147 @@
+"""One experiment (the paper's protocol) as a batch job: what sweeps and reward search run.
+
+Why a job and not just :class:`sim.experiment.Experiment`: a batch worker needs the run to be
+idempotent and cheap to repeat. A job whose folder already holds ``metrics.json`` is done and
+returns it without running; a job interrupted mid-way (its worker killed) resumes from the
+experiment's last checkpoint, with the same final result as an uninterrupted run. No progress
+bar, and by default no pictures: the five PNGs of a full experiment cost more wall time than a
+short protocol's simulation, and a sweep of hundreds of runs summarises them in its own
+figures instead (``figures=True`` keeps them).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from sim.experiment import Experiment, ExperimentConfig, Mode
+from sim.scenario import Scenario
+from ucql.agent import UCQLAgent, initial_q_function
+from ucql.config import to_mapping
+from ucql.errors import UcqlError
+from ucql.fileio import write_json_atomic
+from ucql.policy_io import save_policy
+from ucql.stats import ConfusionMatrix, one_sided_proportion_test
+
+__all__ = ["ExperimentJob", "completed", "run_experiment_job", "session_runner"]
+
+
+@dataclass(frozen=True)
+class ExperimentJob:
+    """Everything one run depends on; picklable, so it travels to a worker as it is."""
+
+    scenario: Scenario
+    config: ExperimentConfig
+    seed: int
+    out: str
+    mode: Mode = "fast"
+    figures: bool = False
+    label: str = ""  # for the job's task.json and error messages
+    crash_once: bool = False  # fault injection: the first attempt kills its own worker
+
+
+def session_runner(mode: Mode) -> Any:
+    """The experiment's session runner for ``mode``."""
+    import sim.experiment_runner as runners
+
+    name = f"{mode}_session_runner"
+    runner = getattr(runners, name, None)
+    if runner is None:
+        raise UcqlError(f"mode {mode!r}: sim.experiment_runner has no {name} yet")
+    return runner
+
+
+def completed(job: ExperimentJob) -> dict[str, Any] | None:
+    """What :func:`run_experiment_job` returns for a job already done, read here (a caller
+    need not start a worker to learn that); None if it still has to run."""
+    done = Path(job.out) / "metrics.json"
+    if not done.exists():
+        return None
+    return {"metrics": json.loads(done.read_text(encoding="utf-8")), "wall_s": 0.0, "skipped": True}
+
+
+def run_experiment_job(job: ExperimentJob) -> dict[str, Any]:
+    """Run (or resume, or just read back) one experiment. Returns ``{"metrics", "wall_s",
+    "skipped"}``; ``metrics`` is metrics.json's content."""
+    finished = completed(job)
+    if finished is not None:
+        return finished
+    out = Path(job.out)
+    out.mkdir(parents=True, exist_ok=True)
+    if job.crash_once:
+        marker = out / ".crashed_once"
+        if not marker.exists():
+            marker.write_text("fault injected: this worker killed itself once\n")
+            os._exit(137)  # as if killed: no cleanup, no exception to catch
+    started = time.perf_counter()
+    cls = Experiment if job.figures else _MetricsOnlyExperiment
+    experiment = cls(
+        job.scenario,
+        out,
+        seed=job.seed,
+        mode=job.mode,
+        config=job.config,
+        runner=session_runner(job.mode),
+        agent_config=job.scenario.agent,
+        scenario_file=job.label or job.scenario.name,
+        progress=False,
+    )
+    metrics = experiment.run(resume=(out / "checkpoint.json").exists())
+    return {"metrics": metrics, "wall_s": time.perf_counter() - started, "skipped": False}
+
+
+class _MetricsOnlyExperiment(Experiment):
+    """The protocol with :meth:`Experiment._finish` less its pictures: the same metrics.json
+    and policy files. (Kept in step with ``Experiment._finish``; a test compares the two.)"""
+
+    def _finish(self, state: dict[str, Any], q_after: UCQLAgent) -> dict[str, Any]:
+        phases = state["phases"]
+        before, after = phases["before"], phases["after"]
+        m_before = ConfusionMatrix(before["tp"], before["fp"], before["fn"], before["tn"])
+        m_after = ConfusionMatrix(after["tp"], after["fp"], after["fn"], after["tn"])
+        if m_before.episodes == 0 or m_after.episodes == 0:
+            raise UcqlError(
+                "a test condition recorded no episodes: lengthen the test or check "
+                "the scenario's arrival rates"
+            )
+        test = one_sided_proportion_test(m_before, m_after)
+        metrics = {
+            "before": before,
+            "after": after,
+            "baselines": {k: phases[k] for k in ("never_call", "always_call") if k in phases},
+            "learning": state["days"],
+            "z": test.z,
+            "p_value": test.p_value,
+            "seed": self.seed,
+            "scenario": self.scenario.name,
+            "mode": self.mode,
+            "config": asdict(self.config),
+        }
+        meta = {
+            "scenario": self.scenario.name,
+            "seed": self.seed,
+            "mode": self.mode,
+            "agent": to_mapping(self.agent_config),
+            "scenario_file": self.scenario_file,
+        }
+        cfg = self.agent_config
+        save_policy(
+            self.out / "q_before.npz",
+            initial_q_function(cfg.q_c, cfg.q_h),
+            metadata={"name": "Q_B", **meta},
+        )
+        save_policy(
+            self.out / "q_after.npz",
+            q_after.q,
+            q_after.temperatures,
+            q_after.update_counts,
+            {"name": "Q_A", **meta, "learn_days": self.config.learn_days},
+        )
+        write_json_atomic(self.out / "metrics.json", metrics)
+        if state["samples"]:
+            write_json_atomic(self.out / "samples.json", {"samples": state["samples"]})
+        return metrics
