@@ -138,6 +138,7 @@ class Experiment:
         agent_config: AgentConfig | None = None,
         scenario_file: str = "",
         progress: bool = True,
+        figures: bool = True,
     ) -> None:
         self.scenario = scenario
         self.out = Path(out)
@@ -148,6 +149,7 @@ class Experiment:
         self.agent_config = agent_config or AgentConfig()
         self.scenario_file = scenario_file or scenario.name
         self.show_progress = progress
+        self.figures = figures  # heat maps, accuracy, learning curve, trajectories (PNG)
         self.plan = session_plan(self.config)
 
     # --- checkpoints ----------------------------------------------------------------------
@@ -282,9 +284,6 @@ class Experiment:
         return self.runner(self.scenario, seq, agent, policy, session.hours, bar.update)
 
     def _finish(self, state: dict[str, Any], q_after: UCQLAgent) -> dict[str, Any]:
-        from sim.plots import plot_trajectories
-        from ucql.plots import plot_accuracy, plot_learning_curve, plot_q_heatmap
-
         phases = state["phases"]
         before, after = phases["before"], phases["after"]
         m_before = ConfusionMatrix(before["tp"], before["fp"], before["fn"], before["tn"])
@@ -332,6 +331,18 @@ class Experiment:
                 "after_policy": self.config.after_policy,
             },
         )
+        if self.figures:
+            self._figures(state, q_after, test.p_value)
+        write_json_atomic(self.out / "metrics.json", metrics)
+        if state["samples"]:
+            write_json_atomic(self.out / "samples.json", {"samples": state["samples"]})
+        return metrics
+
+    def _figures(self, state: dict[str, Any], q_after: UCQLAgent, p_value: float) -> None:
+        from sim.plots import plot_trajectories
+        from ucql.plots import plot_accuracy, plot_learning_curve, plot_q_heatmap
+
+        cfg, phases = self.agent_config, state["phases"]
         plot_q_heatmap(
             initial_q_function(cfg.q_c, cfg.q_h), self.out / "q_before.png", "Q_B (before learning)"
         )
@@ -343,14 +354,10 @@ class Experiment:
         shown = {
             k: phases[k] for k in ("before", "after", "never_call", "always_call") if k in phases
         }
-        plot_accuracy(shown, test.p_value, self.out / "accuracy.png")
+        plot_accuracy(shown, p_value, self.out / "accuracy.png")
         if state["days"]:
             plot_learning_curve(state["days"], self.out / "learning_curve.png")
         plot_trajectories(self.scenario, self.out / "episodes.jsonl", self.out / "trajectories.png")
-        write_json_atomic(self.out / "metrics.json", metrics)
-        if state["samples"]:
-            write_json_atomic(self.out / "samples.json", {"samples": state["samples"]})
-        return metrics
 
 
 def load_experiment_config(

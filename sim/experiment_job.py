@@ -14,18 +14,13 @@ from __future__ import annotations
 import json
 import os
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from sim.experiment import Experiment, ExperimentConfig, Mode
 from sim.scenario import Scenario
-from ucql.agent import UCQLAgent, initial_q_function
-from ucql.config import to_mapping
 from ucql.errors import UcqlError
-from ucql.fileio import write_json_atomic
-from ucql.policy_io import save_policy
-from ucql.stats import ConfusionMatrix, one_sided_proportion_test
 
 __all__ = ["ExperimentJob", "completed", "run_experiment_job", "session_runner"]
 
@@ -78,8 +73,7 @@ def run_experiment_job(job: ExperimentJob) -> dict[str, Any]:
             marker.write_text("fault injected: this worker killed itself once\n")
             os._exit(137)  # as if killed: no cleanup, no exception to catch
     started = time.perf_counter()
-    cls = Experiment if job.figures else _MetricsOnlyExperiment
-    experiment = cls(
+    experiment = Experiment(
         job.scenario,
         out,
         seed=job.seed,
@@ -89,59 +83,7 @@ def run_experiment_job(job: ExperimentJob) -> dict[str, Any]:
         agent_config=job.scenario.agent,
         scenario_file=job.label or job.scenario.name,
         progress=False,
+        figures=job.figures,
     )
     metrics = experiment.run(resume=(out / "checkpoint.json").exists())
     return {"metrics": metrics, "wall_s": time.perf_counter() - started, "skipped": False}
-
-
-class _MetricsOnlyExperiment(Experiment):
-    """The protocol with :meth:`Experiment._finish` less its pictures: the same metrics.json
-    and policy files. (Kept in step with ``Experiment._finish``; a test compares the two.)"""
-
-    def _finish(self, state: dict[str, Any], q_after: UCQLAgent) -> dict[str, Any]:
-        phases = state["phases"]
-        before, after = phases["before"], phases["after"]
-        m_before = ConfusionMatrix(before["tp"], before["fp"], before["fn"], before["tn"])
-        m_after = ConfusionMatrix(after["tp"], after["fp"], after["fn"], after["tn"])
-        if m_before.episodes == 0 or m_after.episodes == 0:
-            raise UcqlError(
-                "a test condition recorded no episodes: lengthen the test or check "
-                "the scenario's arrival rates"
-            )
-        test = one_sided_proportion_test(m_before, m_after)
-        metrics = {
-            "before": before,
-            "after": after,
-            "baselines": {k: phases[k] for k in ("never_call", "always_call") if k in phases},
-            "learning": state["days"],
-            "z": test.z,
-            "p_value": test.p_value,
-            "seed": self.seed,
-            "scenario": self.scenario.name,
-            "mode": self.mode,
-            "config": asdict(self.config),
-        }
-        meta = {
-            "scenario": self.scenario.name,
-            "seed": self.seed,
-            "mode": self.mode,
-            "agent": to_mapping(self.agent_config),
-            "scenario_file": self.scenario_file,
-        }
-        cfg = self.agent_config
-        save_policy(
-            self.out / "q_before.npz",
-            initial_q_function(cfg.q_c, cfg.q_h),
-            metadata={"name": "Q_B", **meta},
-        )
-        save_policy(
-            self.out / "q_after.npz",
-            q_after.q,
-            q_after.temperatures,
-            q_after.update_counts,
-            {"name": "Q_A", **meta, "learn_days": self.config.learn_days},
-        )
-        write_json_atomic(self.out / "metrics.json", metrics)
-        if state["samples"]:
-            write_json_atomic(self.out / "samples.json", {"samples": state["samples"]})
-        return metrics
