@@ -1,6 +1,6 @@
 """Sweep throughput with 1 and 2 workers, on the local process pool and on Ray.
 
-Run from the repository root: ``python -m benchmarks.sweep [--tasks 8]``. One sweep of
+Run from the repository root: ``python -m benchmarks.sweep [--tasks 16]``. One sweep of
 ``--tasks`` experiments (paper_lobby, one seed each, a short protocol: one learning day, Before
 2 h, After 4.5 h), run into a fresh folder by each backend with 1 and then 2 workers. The
 reference, measured in the same run: the same tasks one after another in this process (no pool,
@@ -10,7 +10,9 @@ reference and the speed-up from 1 to 2 workers (target at least 1.7x).
 What counts: everything a sweep pays, pool start-up and the workers' imports included. Ray's
 own start-up (``ray.init``, seconds) is paid once per sweep and shown apart; Ray's worker
 processes are warmed up with one task before timing, as they would be after a sweep's first
-task. Results are checked equal across all runs (same seeds -> same numbers).
+task. Results are checked equal across all runs (same seeds -> same numbers). The fixed cost
+of a sweep (a worker's start-up, about 2-3 s of imports, and the sweep's own table and figure)
+is printed too: the 1 -> 2 worker speed-up approaches 2x as a sweep grows past it.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ TARGET_SPEEDUP = 1.7
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--tasks", type=int, default=8)
+    parser.add_argument("--tasks", type=int, default=16)
     parser.add_argument("--no-ray", action="store_true")
     args = parser.parse_args(argv)
     root = str(Path(__file__).resolve().parent.parent)
@@ -118,6 +120,12 @@ def main(argv: list[str] | None = None) -> int:
         )
     if ray_init is not None:
         print(f"ray.init (once per sweep, not in the rows): {ray_init:.1f} s")
+    local_one = next((w for b, k, w in rows if b == "local" and k == 1), None)
+    if local_one is not None:
+        print(
+            f"fixed cost of a local sweep (1 worker - serial): {local_one - ref_wall:.1f} s "
+            "(worker start-up and imports, the sweep's own table and figure)"
+        )
     print(f"target: 1 -> 2 workers >= {TARGET_SPEEDUP}x: " + "; ".join(verdicts))
     print(f"results identical across serial, local and ray runs: {same}")
     return 0 if same else 1
