@@ -66,6 +66,17 @@ class _Tap:
         return getattr(self.inner, name)
 
 
+def _session_seed_and_agent(
+    scenario: Scenario, seed: np.random.SeedSequence, agent: UCQLAgent | None, policy: Policy
+) -> tuple[int, UCQLAgent]:
+    """The session's lobby seed, and the agent: the one given, or the baseline ``policy``
+    names (its draws from its own child of the session seed)."""
+    if agent is None:
+        rng = np.random.default_rng(seed.spawn(1)[0])
+        agent = make_agent(policy.replace("_", "-"), scenario, rng).agent
+    return int(seed.generate_state(1)[0]), agent
+
+
 def fast_session_runner(
     scenario: Scenario,
     seed: np.random.SeedSequence,
@@ -75,10 +86,7 @@ def fast_session_runner(
     progress: Callable[[float, int], None],
 ) -> SessionResult:
     """One fast session. ``agent`` None means a baseline named by ``policy``."""
-    sim_seed = int(seed.generate_state(1)[0])
-    if agent is None:
-        rng = np.random.default_rng(seed.spawn(1)[0])
-        agent = make_agent(policy.replace("_", "-"), scenario, rng).agent
+    sim_seed, agent = _session_seed_and_agent(scenario, seed, agent, policy)
     sim = FastSimulation(scenario, sim_seed, agent)
     tap = _Tap(sim.episodes, sim.lobby, keep_samples=True)
     sim.episodes = tap
@@ -125,10 +133,7 @@ def rendered_session_runner(
     from ucql.reward import RewardFunction
     from ucql.runtime import Runtime
 
-    sim_seed = int(seed.generate_state(1)[0])
-    if agent is None:
-        rng = np.random.default_rng(seed.spawn(1)[0])
-        agent = make_agent(policy.replace("_", "-"), scenario, rng).agent
+    sim_seed, agent = _session_seed_and_agent(scenario, seed, agent, policy)
     world = LobbyWorld(scenario, seed=sim_seed)
     try:
         perception = CameraPerception(
