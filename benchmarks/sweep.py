@@ -13,11 +13,18 @@ processes are warmed up with one task before timing, as they would be after a sw
 task. Results are checked equal across all runs (same seeds -> same numbers). The fixed cost
 of a sweep (a worker's start-up, about 2-3 s of imports, and the sweep's own table and figure)
 is printed too: the 1 -> 2 worker speed-up approaches 2x as a sweep grows past it.
+
+A second reference says what the machine itself allows: the same tasks split over two bare
+forked processes (modules imported, no pool, no retries, no files beyond the tasks' own). Its
+speed-up over serial is the ceiling any sweep can reach here: two cores that share caches and
+memory bandwidth, or a virtual machine's two vCPUs, rarely give 2x. The sweep's speed-up is
+printed against that ceiling as well as against the 1.7x target.
 """
 
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import sys
 import tempfile
 import time
@@ -62,6 +69,10 @@ def main(argv: list[str] | None = None) -> int:
         serial = [run_experiment_job(task.job)["metrics"] for task in tasks(base / "serial")]
         ref_wall = time.perf_counter() - t
         results.append(serial)
+        t = time.perf_counter()
+        bare = _two_bare_processes(tasks(base / "bare"), run_experiment_job)
+        bare_wall = time.perf_counter() - t
+        results.append(bare)
         runs = [("local", 1), ("local", 2)]
         ray_init = None
         if not args.no_ray:
@@ -103,6 +114,12 @@ def main(argv: list[str] | None = None) -> int:
         f"{'serial':<8}{1:>8}{ref_wall:>9.2f}{60 * n / ref_wall:>11.1f}"
         f"{n * hours_per_task / ref_wall:>14.2f}{1.0:>11.2f}{'':>10}"
     )
+    ceiling = ref_wall / bare_wall
+    print(
+        f"{'bare x2':<8}{2:>8}{bare_wall:>9.2f}{60 * n / bare_wall:>11.1f}"
+        f"{n * hours_per_task / bare_wall:>14.2f}{ceiling:>11.2f}{f'{ceiling:.2f}x':>10}"
+        "   <- the machine's own ceiling"
+    )
     one = {}
     verdicts = []
     for backend, workers, wall in rows:
@@ -111,7 +128,8 @@ def main(argv: list[str] | None = None) -> int:
         speed = one[backend] / wall if workers == 2 and backend in one else None
         if speed is not None:
             verdicts.append(
-                f"{backend} {speed:.2f}x ({'met' if speed >= TARGET_SPEEDUP else 'MISSED'})"
+                f"{backend} {speed:.2f}x ({'met' if speed >= TARGET_SPEEDUP else 'MISSED'}; "
+                f"{speed / ceiling:.0%} of the machine's {ceiling:.2f}x)"
             )
         print(
             f"{backend:<8}{workers:>8}{wall:>9.2f}{60 * n / wall:>11.1f}"
@@ -129,6 +147,23 @@ def main(argv: list[str] | None = None) -> int:
     print(f"target: 1 -> 2 workers >= {TARGET_SPEEDUP}x: " + "; ".join(verdicts))
     print(f"results identical across serial, local and ray runs: {same}")
     return 0 if same else 1
+
+
+def _run_half(tasks, run, queue) -> None:  # a forked child's entry point
+    queue.put([(task.key, run(task.job)["metrics"]) for task in tasks])
+
+
+def _two_bare_processes(tasks, run) -> list:
+    """The tasks split over two forked processes started at once; metrics in task order."""
+    ctx = multiprocessing.get_context("fork")
+    queue = ctx.Queue()
+    procs = [ctx.Process(target=_run_half, args=(tasks[i::2], run, queue)) for i in range(2)]
+    for proc in procs:
+        proc.start()
+    got = dict(item for _ in procs for item in queue.get())
+    for proc in procs:
+        proc.join()
+    return [got[task.key] for task in tasks]
 
 
 if __name__ == "__main__":

@@ -18,9 +18,11 @@ Model, per tick of ``dt``:
 - heading smoothing (turn-rate limit), head yaw/pitch toward a gaze target within neck limits,
   and the gait phase advanced at the stride frequency (:mod:`sim.gait`).
 
-Every random draw comes from the Generator passed in, so the same seed gives the same crowd.
-The control methods (``set_route``, ``stop``, ``set_gaze_target`` ...) and the event queues
-(``pop_spawned``, ``pop_finished``) are the hooks the behaviour model drives the people with.
+The snapshot and event types live in :mod:`sim.pedestrian_state`, the arrival process in
+:mod:`sim.arrivals`; both are re-exported here. Every random draw comes from the Generator
+passed in, so the same seed gives the same crowd. The control methods (``set_route``,
+``stop``, ``set_gaze_target`` ...) and the event queues (``pop_spawned``, ``pop_finished``) are
+the hooks the behaviour model drives the people with.
 """
 
 from __future__ import annotations
@@ -29,13 +31,14 @@ import heapq
 import itertools
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
 from sim import gait
+from sim.arrivals import ArrivalProcess
+from sim.pedestrian_state import HEAD_CENTER_FRACTION, Appearance, PedestrianState, RouteFinished
 from sim.routes import Point, closest_on_rect, resolve_route, walk_geometry
-from sim.scenario import CrowdConfig, FlowConfig, LegConfig, Scenario
+from sim.scenario import CrowdConfig, LegConfig, Scenario
 
 __all__ = [
     "HEAD_CENTER_FRACTION",
@@ -46,10 +49,7 @@ __all__ = [
     "RouteFinished",
 ]
 
-HEAD_CENTER_FRACTION = 0.934
-"""Head-centre height / body height (the puppet's ``head_center`` site at 1.75 m: 1.635 m)."""
 
-Rgb = tuple[float, float, float]
 RouteSpec = str | Sequence[Point]
 
 _TAU = 2.0 * math.pi
@@ -65,106 +65,6 @@ _STALL_S = 2.0  # a walker held up this long near their route's end counts as ar
 def _wrap(a: float) -> float:
     """Angle to (-pi, pi]."""
     return (a + math.pi) % _TAU - math.pi
-
-
-@dataclass(frozen=True, slots=True)
-class Appearance:
-    """Clothing and skin colours, rgb 0..1, drawn once per person from the scenario palettes."""
-
-    skin: Rgb
-    hair: Rgb
-    shirt: Rgb
-    trousers: Rgb
-    shoes: Rgb
-
-
-@dataclass(frozen=True, slots=True)
-class RouteFinished:
-    """A person reached the end of their route. ``left``: they are out of the lobby now
-    (through a door, into the W.C., sat down) rather than standing at the end."""
-
-    person_id: int
-    route: str
-    time: float
-    left: bool
-
-
-@dataclass(frozen=True, slots=True)
-class PedestrianState:
-    """Read-only snapshot of one person. Angles in radians; heading is the world yaw of the
-    body's x axis; head yaw/pitch are relative to the body (puppet signs: +yaw left, +pitch
-    down). Joint angles are computed only when asked (rendered mode), never in the fast path."""
-
-    id: int
-    position: Point  # ground point under the pelvis (m)
-    velocity: Point
-    heading: float
-    speed: float
-    desired_speed: float
-    height: float
-    head_yaw: float
-    head_pitch: float
-    gait_phase: float
-    group_id: int | None
-    flow: str | None
-    route: str | None
-    waypoint_index: int
-    stopped: bool
-    done: bool
-    hesitating: bool
-    appearance: Appearance
-
-    def pose(self) -> gait.GaitPose:
-        """Gait pose with the neck joints added: everything the puppet needs but the root."""
-        base = gait.gait_pose(self.speed, self.gait_phase, self.height)
-        angles = dict(base.joint_angles)
-        angles["neck_yaw_joint"] = self.head_yaw
-        angles["neck_pitch_joint"] = self.head_pitch
-        return gait.GaitPose(angles, base.pelvis_height)
-
-    def joint_angles(self) -> dict[str, float]:
-        return self.pose().joint_angles
-
-    def head_position(self) -> tuple[float, float, float]:
-        """World position of the head centre (m)."""
-        return (self.position[0], self.position[1], HEAD_CENTER_FRACTION * self.height)
-
-    def gaze_direction(self) -> tuple[float, float, float]:
-        """World unit vector the face points along."""
-        yaw = self.heading + self.head_yaw
-        c = math.cos(self.head_pitch)
-        return (c * math.cos(yaw), c * math.sin(yaw), -math.sin(self.head_pitch))
-
-
-class ArrivalProcess:
-    """Independent Poisson arrivals per flow. Each flow has its own random stream, so adding a
-    flow does not change when the others arrive."""
-
-    def __init__(self, flows: Sequence[FlowConfig], rng: np.random.Generator) -> None:
-        self.flows = tuple(flows)
-        self._rngs = rng.spawn(len(self.flows)) if self.flows else []
-        self._next = [self._draw(i, 0.0) for i in range(len(self.flows))]
-
-    def _draw(self, i: int, after: float) -> float:
-        rate = self.flows[i].rate_per_hour
-        if rate <= 0:
-            return math.inf
-        return after + float(self._rngs[i].exponential(3600.0 / rate))
-
-    def next_arrival_time(self) -> float:
-        """When the next arrival of any flow happens (inf if all rates are 0)."""
-        return min(self._next, default=math.inf)
-
-    def pop_due(self, t: float) -> list[tuple[float, int]]:
-        """All arrivals at or before ``t`` as (time, flow index), in time order."""
-        due: list[tuple[float, int]] = []
-        for i, nxt in enumerate(self._next):
-            while nxt <= t:
-                due.append((nxt, i))
-                nxt = self._draw(i, nxt)
-            self._next[i] = nxt
-        due.sort()
-        return due
 
 
 class _Group:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field
@@ -429,6 +430,9 @@ class _Progress:
         self.episodes = 0
         self.started = time.perf_counter()
         self._last_refresh = 0.0
+        # A terminal redraws in place; a log file (CI, nohup) would get every redraw appended,
+        # hundreds of kilobytes for one run, so there the bar is redrawn every 15 s.
+        self._refresh_every_s = 0.1 if sys.stderr.isatty() else 15.0
         self.bar = None
         if enabled:
             from tqdm import tqdm
@@ -455,7 +459,10 @@ class _Progress:
         self.bar.set_postfix_str(
             f"{self.label} {sim_seconds / 3600:.1f} h, {episodes} episodes", refresh=False
         )
-        self.bar.refresh()
+        clock = time.perf_counter()
+        if clock - self._last_refresh >= self._refresh_every_s:
+            self._last_refresh = clock
+            self.bar.refresh()
 
     def session_done(self, session: _Session, phase_summary: dict[str, Any]) -> None:
         self.base += session.hours

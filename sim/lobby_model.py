@@ -530,7 +530,9 @@ def set_ceiling_visible(model: mujoco.MjModel, visible: bool, prefix: str = "") 
 def static_obstacles_2d(layout: Layout) -> list[Rect2D]:
     """Footprints of walls, door jambs, the table, chairs, obstacles and any floor camera pole.
 
-    Walls lie outside the room's [0, sx] x [0, sy]; the door gaps are left open.
+    Walls lie outside the room's [0, sx] x [0, sy]; the door gaps are left open. These are the
+    built geometry, for maps; the crowd walks around :func:`sim.routes.layout_obstacles`, the
+    same footprints padded for walking.
     """
     rects: list[Rect2D] = []
 

@@ -100,7 +100,12 @@ def blocking_obstacle(rects: Sequence[Rect], x: float, y: float, radius: float) 
 
 @lru_cache(maxsize=64)
 def layout_obstacles(layout: Layout) -> tuple[Rect, ...]:
-    """Every footprint a person may not enter: wall pieces between doors, table, chairs, boxes."""
+    """Every footprint a person may not enter: wall pieces between doors, table, chairs, boxes.
+
+    The crowd's view of the room, padded for walking (walls extend outward and past the
+    corners so nobody slips through a seam). What is *built* is
+    :func:`sim.lobby_model.static_obstacles_2d` (the MJCF's walls and door jambs): the maps draw
+    that one. Both follow from the same Layout, so they cannot drift apart in position."""
     rects: list[Rect] = []
     sx, sy = layout.room.size
     t_in = 0.5 * layout.room.wall_thickness

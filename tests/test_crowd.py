@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from sim.crowd import HEAD_CENTER_FRACTION, ArrivalProcess, Crowd
+from sim.crowd import HEAD_CENTER_FRACTION, Crowd
 from sim.routes import CameraView, closest_on_rect, walk_geometry
-from sim.scenario import FlowConfig, Scenario, load_scenario
+from sim.scenario import Scenario, load_scenario
 
 R = 0.25
 
@@ -297,18 +297,6 @@ def test_snapshots_give_joint_angles_only_when_asked(paper):
     assert p.head_position()[2] == pytest.approx(HEAD_CENTER_FRACTION * p.height)
     with pytest.raises(dataclasses.FrozenInstanceError):
         p.speed = 2.0  # type: ignore[misc]
-
-
-def test_arrivals_are_poisson_at_the_configured_rates():
-    flows = (FlowConfig(route="a", rate_per_hour=6.0), FlowConfig(route="b", rate_per_hour=0.0))
-    arrivals = ArrivalProcess(flows, np.random.default_rng(0))
-    assert arrivals.next_arrival_time() > 0
-    due = arrivals.pop_due(1000 * 3600.0)
-    assert all(i == 0 for _, i in due)
-    assert len(due) == pytest.approx(6000, rel=0.05)
-    gaps = np.diff([t for t, _ in due])
-    assert stats.kstest(gaps, stats.expon(scale=600.0).cdf).pvalue > 0.01
-    assert arrivals.next_arrival_time() > 1000 * 3600.0
 
 
 def test_advancing_ten_hours_spawns_the_arrivals_and_reaches_the_end(paper):

@@ -17,8 +17,8 @@ do not drive others away):
   away or leaves right after the robot acted is the discomfort signal we can observe; leaving
   while passing by is penalised less (crossers leave anyway, but a startled one leaves sooner).
 - V_g: each step up the engagement funnel Passing By = Look At < Hesitating < Approaching <
-  Established is worth goal_value_per_rank = 2 (a glance is not progress toward the tablet);
-  reaching Established adds 15 (the paper's commented-out r_H = 10 motivates the size).
+  Established is worth goal_value_per_rank = 1 (a glance is not progress toward the tablet);
+  reaching Established adds 10 (the paper's commented-out r_H = 10).
 
 These defaults were chosen in simulation on paper_lobby (docs/reward_design.md): with them the
 learned Q_A waits for crossers and explains the service to people who hesitate or arrive.
