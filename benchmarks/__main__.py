@@ -26,6 +26,10 @@ BENCHMARKS: dict[str, tuple[str, list[str]]] = {
     "simulate": ("fast path sim-s per wall-s", ["--hours", "2"]),
     "experiment": ("fast experiment wall time, sim-h per wall-s", ["--learn-days", "1"]),
     "sweep": ("sweep throughput, 1 and 2 workers, local and Ray", ["--tasks", "4"]),
+    "fidelity": (
+        "rendered vs fast mode on the same seed (quick protocol)",
+        ["--learn-days", "0.05", "--before-hours", "0.2", "--after-hours", "0.2"],
+    ),
 }
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -16,8 +16,11 @@ joins an existing cluster (``ray start --head`` on the head node, then ``--addre
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
 import os
+import signal
+import sys
 from collections import deque
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -105,7 +108,7 @@ def _run_local(
     attempts = {j.key: 0 for j in jobs}
     outcomes: dict[str, JobOutcome] = {}
     ctx = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    pool = _pool(workers, ctx)
     running: dict[Future, Job] = {}
     try:
         while queue or running:
@@ -147,10 +150,23 @@ def _run_local(
                         done(outcomes[job.key])
                 running.clear()
                 pool.shutdown(wait=True, cancel_futures=True)
-                pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+                pool = _pool(workers, ctx)
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
     return outcomes
+
+
+def _pool(workers: int, ctx: Any) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_die_with_parent)
+
+
+def _die_with_parent() -> None:
+    """Worker initializer: when the sweep's process dies (killed, even with SIGKILL), the kernel
+    sends its workers SIGTERM. Without it a killed sweep's workers run on as orphans, holding
+    cores for the rest of their task; a resumed sweep then competes with them."""
+    if sys.platform.startswith("linux"):
+        pr_set_pdeathsig = 1
+        ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM)
 
 
 def _retry_or_fail(
