@@ -47,9 +47,11 @@ def main(argv: list[str] | None = None) -> int:
 
     scenario = load_scenario(args.scenario)
     protocol = {} if args.full else dict(QUICK)
+    name = "full" if args.full else "quick"
     for key in QUICK:
         if getattr(args, key) is not None:
             protocol[key] = getattr(args, key)
+            name = "custom"
     config = dataclasses.replace(scenario.experiment, baselines=False, sample_videos=0, **protocol)
     runs = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -62,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     hours = config.learn_days * config.hours_per_day + config.before_hours + config.after_hours
     print(
         f"fidelity benchmark: {args.scenario}, seed {args.seed}, "
-        f"{'full' if args.full else 'quick'} protocol ({config.learn_days:g} learning days, "
+        f"{name} protocol ({config.learn_days:g} learning days, "
         f"Before {config.before_hours:g} h, After {config.after_hours:g} h; {hours:g} lobby h)"
     )
     print(f"{'':<22}{'fast':>14}{'rendered':>14}")
@@ -80,6 +82,9 @@ def main(argv: list[str] | None = None) -> int:
     diff = abs(runs["rendered"][0]["after"]["accuracy"] - runs["fast"][0]["after"]["accuracy"])
     verdict = "met" if diff <= TARGET_DIFFERENCE else "MISSED"
     print(f"target: |After rendered - After fast| <= {TARGET_DIFFERENCE}: {diff:.3f} ({verdict})")
+    fewest = min(runs[m][0]["after"]["episodes"] for m in runs)
+    if fewest < 20:
+        print(f"(only {fewest} After episodes: too few for the difference to mean anything)")
     return 0
 
 
