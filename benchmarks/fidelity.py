@@ -44,6 +44,7 @@ def main(argv: list[str] | None = None) -> int:
         sys.path.insert(0, root)
     from sim.experiment_job import ExperimentJob, run_experiment_job
     from sim.scenario import load_scenario
+    from ucql.errors import UcqlError
 
     scenario = load_scenario(args.scenario)
     protocol = {} if args.full else dict(QUICK)
@@ -59,8 +60,13 @@ def main(argv: list[str] | None = None) -> int:
         for mode in ("fast", "rendered"):
             job = ExperimentJob(scenario, config, args.seed, str(base / mode), mode=mode)
             started = time.perf_counter()
-            result = run_experiment_job(job)
-            runs[mode] = (result["metrics"], time.perf_counter() - started, result["skipped"])
+            try:
+                result = run_experiment_job(job)
+            except UcqlError as exc:
+                print(f"fidelity benchmark, {mode} mode: {exc}", file=sys.stderr)
+                return 2
+            wall = None if result["skipped"] else time.perf_counter() - started
+            runs[mode] = (result["metrics"], wall)
     hours = config.learn_days * config.hours_per_day + config.before_hours + config.after_hours
     print(
         f"fidelity benchmark: {args.scenario}, seed {args.seed}, "
@@ -78,7 +84,10 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{phase + ' ' + label:<22}{cells[0]:>14.2f}{cells[1]:>14.2f}")
     print(f"{'p (After > Before)':<22}" + "".join(f"{runs[m][0]['p_value']:>14.3g}" for m in runs))
     walls = [runs[m][1] for m in ("fast", "rendered")]
-    print(f"{'wall s':<22}{walls[0]:>14.1f}{walls[1]:>14.1f}   ratio {walls[1] / walls[0]:.0f}x")
+    # A run --out already held is reused: its wall time is not known here.
+    cells = "".join(f"{'reused' if w is None else f'{w:.1f}':>14}" for w in walls)
+    ratio = "" if None in walls else f"   ratio {walls[1] / walls[0]:.0f}x"
+    print(f"{'wall s':<22}{cells}{ratio}")
     diff = abs(runs["rendered"][0]["after"]["accuracy"] - runs["fast"][0]["after"]["accuracy"])
     verdict = "met" if diff <= TARGET_DIFFERENCE else "MISSED"
     print(f"target: |After rendered - After fast| <= {TARGET_DIFFERENCE}: {diff:.3f} ({verdict})")

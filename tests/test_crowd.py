@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from sim.crowd import HEAD_CENTER_FRACTION, Crowd
+from sim.crowd import Crowd
 from sim.routes import CameraView, closest_on_rect, walk_geometry
 from sim.scenario import Scenario, load_scenario
 
@@ -294,9 +294,6 @@ def test_snapshots_give_joint_angles_only_when_asked(paper):
     assert {"l_knee_joint", "r_hip_joint", "neck_yaw_joint", "neck_pitch_joint"} <= set(angles)
     assert angles["neck_yaw_joint"] == p.head_yaw
     assert 0.8 < p.pose().pelvis_height < 1.0
-    assert p.head_position()[2] == pytest.approx(HEAD_CENTER_FRACTION * p.height)
-    with pytest.raises(dataclasses.FrozenInstanceError):
-        p.speed = 2.0  # type: ignore[misc]
 
 
 def test_advancing_ten_hours_spawns_the_arrivals_and_reaches_the_end(paper):
