@@ -339,6 +339,23 @@ class DistributedResult:
             "learning": self.learning,
         }
 
+    @classmethod
+    def from_dict(cls, d: dict[str, Any], table: QTable) -> DistributedResult:
+        """The inverse of :meth:`to_dict` (with the table read from its policy file)."""
+        return cls(
+            DistributedConfig(**d["config"]),
+            d["evaluations"],
+            d["reached"],
+            d["final"],
+            table,
+            d["rounds"],
+            d["episodes"],
+            d["train_wall_s"],
+            d["eval_wall_s"],
+            d.get("learning", []),
+            d.get("actor_wall_s", 0.0),
+        )
+
 
 class _Inline:
     """The actors in this process, one after another: no Ray, the same numbers."""

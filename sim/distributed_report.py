@@ -15,7 +15,15 @@ from typing import Any
 from sim.distributed import DistributedResult
 from ucql.stats import ConfusionMatrix, one_sided_proportion_test
 
-__all__ = ["compare_rows", "format_compare", "plot_curves"]
+__all__ = [
+    "compare_rows",
+    "format_compare",
+    "format_seed_summary",
+    "plot_curves",
+    "plot_seed_finals",
+    "seed_rows",
+    "seed_summary",
+]
 
 
 def _matrix(d: dict[str, Any]) -> ConfusionMatrix:
@@ -130,4 +138,147 @@ def plot_curves(results: list[DistributedResult], path: Path) -> None:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle("distributed UCQL: the same test passersby for every worker count")
+    save_figure(fig, path)
+
+
+# --- many seeds ---------------------------------------------------------------------------------
+def seed_rows(by_seed: dict[int, list[DistributedResult]]) -> list[dict[str, Any]]:
+    """:func:`compare_rows` of every seed, each row tagged with its seed."""
+    return [
+        {"seed": seed, **row} for seed, results in by_seed.items() for row in compare_rows(results)
+    ]
+
+
+def seed_summary(rows: list[dict[str, Any]], margin: float = 0.05) -> list[dict[str, Any]]:
+    """Per worker count, over seeds: the final policy's accuracy, N_u and N_d (mean, 95% t
+    interval), the target, and the comparison with the first worker count seed by seed.
+
+    "As good as" is a non-inferiority question, so besides the paired t-test of "no difference"
+    (scipy.stats.ttest_rel) it gets its own one-sided test: H0 "accuracy is lower by ``margin``
+    or more", rejected when the paired differences sit clearly above -``margin``. A study too
+    small to show that says so instead of passing for equivalence.
+    """
+    import warnings
+
+    from scipy import stats
+
+    from sim.sweep_report import mean_ci
+
+    counts = list(dict.fromkeys(r["workers"] for r in rows))
+    base = {r["seed"]: r for r in rows if r["workers"] == counts[0]}
+    out = []
+    for n in counts:
+        mine = {r["seed"]: r for r in rows if r["workers"] == n}
+        seeds = sorted(mine)
+        acc = [mine[s]["final_accuracy"] for s in seeds]
+        reached = [mine[s] for s in seeds if mine[s]["reached"]]
+        row: dict[str, Any] = {
+            "workers": n,
+            "seeds": len(seeds),
+            "accuracy_mean": mean_ci(acc)[0],
+            "accuracy_ci95": mean_ci(acc)[1],
+            "accuracy_min": min(acc),
+            "accuracy_max": max(acc),
+            "nu_per_h_mean": mean_ci([mine[s]["final_nu_per_h"] for s in seeds])[0],
+            "nd_per_h_mean": mean_ci([mine[s]["final_nd_per_h"] for s in seeds])[0],
+            "reached": len(reached),
+            "hours_per_lobby_to_target_mean": mean_ci(
+                [r["hours_per_lobby_to_target"] for r in reached]
+            )[0],
+            "episodes_to_target_mean": mean_ci([r["episodes_to_target"] for r in reached])[0],
+            "margin": margin,
+        }
+        paired = [s for s in seeds if s in base]
+        if n != counts[0] and len(paired) >= 2:
+            mine_acc = [mine[s]["final_accuracy"] for s in paired]
+            base_acc = [base[s]["final_accuracy"] for s in paired]
+            diffs = [a - b for a, b in zip(mine_acc, base_acc, strict=True)]
+            mean_d, half = mean_ci(diffs)
+            # Identical differences (e.g. a run against itself) make t undefined: NaN, shown "-".
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                p_diff = float(stats.ttest_rel(mine_acc, base_acc).pvalue)
+                shifted = [d + margin for d in diffs]
+                p_non_inf = float(stats.ttest_1samp(shifted, 0.0, alternative="greater").pvalue)
+            row |= {
+                "paired_seeds": len(paired),
+                "accuracy_diff_mean": mean_d,
+                "accuracy_diff_ci95": half,
+                "p_difference": p_diff,
+                "p_non_inferior": p_non_inf,
+                "nu_per_h_diff_mean": mean_ci(
+                    [mine[s]["final_nu_per_h"] - base[s]["final_nu_per_h"] for s in paired]
+                )[0],
+                "nd_per_h_diff_mean": mean_ci(
+                    [mine[s]["final_nd_per_h"] - base[s]["final_nd_per_h"] for s in paired]
+                )[0],
+            }
+        out.append(row)
+    return out
+
+
+def format_seed_summary(summary: list[dict[str, Any]]) -> str:
+    """The table printed by ``ucql learn-distributed --compare ... --seeds ...``."""
+
+    def f(v: Any, spec: str) -> str:
+        return "-" if v is None or v != v else format(v, spec)
+
+    first = summary[0]["workers"]
+    head = (
+        f"{'workers':>7} {'seeds':>5} {'final acc (95% CI)':>19} {'min-max':>11} {'N_u/h':>6} "
+        f"{'N_d/h':>6} {'reached':>7} {'h/lobby':>7} | {'acc - ' + str(first) + 'w (95% CI)':>20} "
+        f"{'p diff':>6} {'p non-inf':>9}"
+    )
+    lines = [head, "-" * len(head)]
+    for r in summary:
+        diff = (
+            f"{r['accuracy_diff_mean']:+.3f} ± {f(r['accuracy_diff_ci95'], '.3f')}"
+            if "accuracy_diff_mean" in r
+            else "-"
+        )
+        lines.append(
+            f"{r['workers']:>7} {r['seeds']:>5} "
+            f"{r['accuracy_mean']:>11.3f} ± {f(r['accuracy_ci95'], '.3f'):>5} "
+            f"{r['accuracy_min']:.2f}-{r['accuracy_max']:.2f} "
+            f"{r['nu_per_h_mean']:>6.2f} {r['nd_per_h_mean']:>6.2f} "
+            f"{str(r['reached']) + '/' + str(r['seeds']):>7} "
+            f"{f(r['hours_per_lobby_to_target_mean'], '.2f'):>7} | {diff:>20} "
+            f"{f(r.get('p_difference'), '.3f'):>6} {f(r.get('p_non_inferior'), '.3f'):>9}"
+        )
+    margin = summary[0]["margin"]
+    lines.append(
+        f"final acc: the final policy's After accuracy on its seed's test passersby (mean ± 95% "
+        f"t half-width over seeds). acc - {first}w: paired by seed. p diff: paired t-test of no "
+        f"difference; p non-inf: one-sided test that accuracy is lower by less than {margin:.2f} "
+        "(below 0.05: as good, within that margin). reached / h/lobby: seeds reaching the "
+        "target, and the lobby hours each robot waited for it (mean over those seeds)."
+    )
+    return "\n".join(lines)
+
+
+def plot_seed_finals(rows: list[dict[str, Any]], path: Path) -> None:
+    """Final After accuracy per seed (lines join a seed's runs) and per worker count."""
+    import matplotlib.pyplot as plt
+
+    from ucql.plots import save_figure
+
+    counts = list(dict.fromkeys(r["workers"] for r in rows))
+    seeds = sorted({r["seed"] for r in rows})
+    fig, ax = plt.subplots(figsize=(1.6 * len(counts) + 3, 4.5))
+    xs = range(len(counts))
+    for s in seeds:
+        by = {r["workers"]: r["final_accuracy"] for r in rows if r["seed"] == s}
+        ax.plot(xs, [by.get(n, float("nan")) for n in counts], "-o", c="#1f77b4", alpha=0.35, ms=4)
+    means = [
+        sum(r["final_accuracy"] for r in rows if r["workers"] == n)
+        / max(1, sum(1 for r in rows if r["workers"] == n))
+        for n in counts
+    ]
+    ax.plot(xs, means, "-s", c="k", ms=8, lw=2, label="mean over seeds")
+    ax.axhline(rows[0]["target"], ls="--", c="#d62728", lw=0.8, label="target")
+    ax.set_xticks(list(xs), [f"{n} worker(s)" for n in counts])
+    ax.set_ylabel("final After accuracy (learning off)")
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"distributed UCQL: final policy per seed ({len(seeds)} seeds)")
     save_figure(fig, path)

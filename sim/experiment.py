@@ -415,6 +415,8 @@ def format_table(metrics: dict[str, Any]) -> str:
         f"one-sided test of proportions (After > Before): z = {metrics['z']:.2f}, "
         f"p = {metrics['p_value']:.3g}"
     )
+    if metrics["config"].get("perception") == "truth":
+        lines.append("perception: ground truth (no perception errors; --perception truth)")
     return "\n".join(lines)
 
 

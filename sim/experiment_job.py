@@ -39,14 +39,24 @@ class ExperimentJob:
     crash_once: bool = False  # fault injection: the first attempt kills its own worker
 
 
-def session_runner(mode: Mode) -> Any:
-    """The experiment's session runner for ``mode``."""
+def session_runner(mode: Mode, perception: str = "noisy") -> Any:
+    """The experiment's session runner for ``mode``, seeing through ``perception`` (fast mode:
+    "noisy" or "truth"; rendered mode perceives from its frames, so only "noisy" fits it)."""
+    import functools
+
     import sim.experiment_runner as runners
 
     name = f"{mode}_session_runner"
     runner = getattr(runners, name, None)
     if runner is None:
         raise UcqlError(f"mode {mode!r}: sim.experiment_runner has no {name} yet")
+    if mode == "fast":
+        return functools.partial(runner, perception=perception)
+    if perception != "noisy":
+        raise UcqlError(
+            f"perception {perception!r}: only fast mode can skip perception; rendered mode "
+            "tracks people on its frames"
+        )
     return runner
 
 
@@ -79,7 +89,7 @@ def run_experiment_job(job: ExperimentJob) -> dict[str, Any]:
         seed=job.seed,
         mode=job.mode,
         config=job.config,
-        runner=session_runner(job.mode),
+        runner=session_runner(job.mode, job.config.perception),
         agent_config=job.scenario.agent,
         scenario_file=job.label or job.scenario.name,
         progress=False,

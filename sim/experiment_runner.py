@@ -84,10 +84,13 @@ def fast_session_runner(
     policy: Policy,
     hours: float,
     progress: Callable[[float, int], None],
+    *,
+    perception: str = "noisy",
 ) -> SessionResult:
-    """One fast session. ``agent`` None means a baseline named by ``policy``."""
+    """One fast session. ``agent`` None means a baseline named by ``policy``; ``perception``
+    as :class:`sim.fast.FastSimulation` takes it ("noisy" or "truth")."""
     sim_seed, agent = _session_seed_and_agent(scenario, seed, agent, policy)
-    sim = FastSimulation(scenario, sim_seed, agent)
+    sim = FastSimulation(scenario, sim_seed, agent, perception=perception)
     tap = _Tap(sim.episodes, sim.lobby, keep_samples=True)
     sim.episodes = tap
     sim.run(hours, progress=lambda t: progress(t, len(tap.inner.episodes)))

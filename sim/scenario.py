@@ -871,6 +871,12 @@ class ExperimentConfig:
     # paper's policy; "greedy" exploits Q_A (states it barely visited then wait instead of
     # drawing at T ~ 1 among ten actions, six of which speak).
     after_policy: Literal["softmax", "greedy"] = "softmax"
+    # What the fast path's estimator sees. "noisy": ground truth through the fitted
+    # perception-noise model (the default: the fast path does not pretend perception is
+    # perfect); "truth": the addressed person's ground-truth phase, to tell what perception
+    # costs the learning apart from what the reward and the people do. Rendered mode always
+    # perceives from its frames.
+    perception: Literal["noisy", "truth"] = "noisy"
 
     def __post_init__(self) -> None:
         for name in ("learn_days", "hours_per_day", "before_hours", "after_hours"):

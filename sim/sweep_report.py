@@ -25,6 +25,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "SUMMARY_METRICS",
+    "csv_text",
     "format_summary",
     "mean_ci",
     "result_rows",
@@ -145,7 +146,8 @@ def format_summary(summary: list[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n(mean ± 95% t-interval half-width over seeds)"
 
 
-def _csv(rows: list[dict[str, Any]]) -> str:
+def csv_text(rows: list[dict[str, Any]]) -> str:
+    """Rows as CSV, columns in first-seen order, floats written so they round-trip exactly."""
     columns: list[str] = []
     for r in rows:
         columns += [k for k in r if k not in columns]
@@ -171,8 +173,8 @@ def write_report(result: SweepResult, out: Path) -> str:
     """results.csv, summary.csv and sweep.png into ``out``; returns the printed summary."""
     rows = result_rows(result)
     summary = summarise(rows)
-    write_text_atomic(out / "results.csv", _csv(rows))
-    write_text_atomic(out / "summary.csv", _csv(summary))
+    write_text_atomic(out / "results.csv", csv_text(rows))
+    write_text_atomic(out / "summary.csv", csv_text(summary))
     if summary:
         plot_summary(summary, out / "sweep.png")
     return format_summary(summary)

@@ -1,7 +1,9 @@
 """``ucql learn-distributed SCENARIO --workers N``: several simulated lobbies learn one Q-function
 on Ray (actors send transitions or Q deltas, a learner merges and broadcasts); ``--compare
 1,2,4`` runs each worker count on the same test passersby and prints episodes and wall time to
-the target After accuracy, and whether the joint policy is as good as one lobby's."""
+the target After accuracy, and whether the joint policy is as good as one lobby's; with
+``--seeds 0-19`` every (seed, worker count) pair is a job on a process pool or Ray, and the
+comparison with one lobby is made over seeds (:mod:`sim.distributed_seeds`)."""
 
 from __future__ import annotations
 
@@ -41,6 +43,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="lobby hours of learning, all lobbies together (default 13.5 = 3 days)",
     )
     p.add_argument(
+        "--per-lobby",
+        action="store_true",
+        help="--learn-hours and --eval-every count each lobby's hours, not all lobbies' "
+        "together: N robots deployed for the same time as one",
+    )
+    p.add_argument(
         "--eval-every",
         type=float,
         default=1.5,
@@ -56,6 +64,23 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--target-accuracy", type=float, default=0.75)
     p.add_argument("--stop-at-target", action="store_true")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--seeds",
+        nargs="+",
+        default=None,
+        metavar="S",
+        help="seeds or ranges (0-19): run every worker count on each and compare over seeds; "
+        "each run's lobbies run inline, the runs go to --jobs processes (--backend inline) "
+        "or Ray tasks (--backend ray)",
+    )
+    p.add_argument("--jobs", type=int, default=None, help="with --seeds: runs at once")
+    p.add_argument(
+        "--margin",
+        type=float,
+        default=0.05,
+        help="with --seeds: the accuracy a worker count may lose and still count as good as "
+        "the first (non-inferiority margin, default 0.05)",
+    )
     p.add_argument("--out", type=Path, default=None, help="default: runs/distributed/<scenario>")
     p.add_argument("--quiet", action="store_true")
 
@@ -89,10 +114,21 @@ def run(args: argparse.Namespace) -> int:
             stop_at_target=args.stop_at_target,
             seed=args.seed,
         )
-        configs = [replace(base, workers=n) for n in counts]
+        scale = (lambda n: n) if args.per_lobby else (lambda n: 1)
+        configs = [
+            replace(
+                base,
+                workers=n,
+                learn_hours=args.learn_hours * scale(n),
+                eval_every_hours=args.eval_every * scale(n),
+            )
+            for n in counts
+        ]
     except ValueError as exc:
         raise ConfigError(str(exc), key="command line") from None
     out = args.out or Path("runs") / "distributed" / scenario.name
+    if args.seeds is not None:
+        return _run_seeds(args, scenario, configs, out)
     results: list = []
     session: contextlib.AbstractContextManager = contextlib.nullcontext()
     if args.backend == "ray":  # one Ray instance for every worker count (it starts in seconds)
@@ -117,8 +153,7 @@ def _run_all(
 ) -> None:
     """Each worker count in turn; its table and evaluations into out/workers<N>/."""
     from sim.distributed import learn_distributed
-    from ucql.fileio import write_json_atomic
-    from ucql.policy_io import save_policy
+    from sim.distributed_seeds import save_run
 
     for cfg in configs:
         say = (
@@ -130,17 +165,49 @@ def _run_all(
             scenario, cfg, backend=args.backend, address=args.address, progress=say
         )
         results.append(r)
-        run_dir = out / f"workers{cfg.workers}"
-        write_json_atomic(run_dir / "distributed.json", r.to_dict())
-        save_policy(
-            run_dir / "q_final.npz",
-            r.table.q,
-            r.table.temperatures,
-            r.table.update_counts,
-            {
-                "name": f"Q_A, distributed UCQL ({cfg.workers} lobbies)",
-                "scenario": scenario.name,
-                "seed": cfg.seed,
-                "config": r.to_dict()["config"],
-            },
-        )
+        save_run(r, out / f"workers{cfg.workers}", scenario.name)
+
+
+def _run_seeds(args: argparse.Namespace, scenario: Any, configs: list, out: Path) -> int:
+    from sim.distributed_report import (
+        format_seed_summary,
+        plot_seed_finals,
+        seed_rows,
+        seed_summary,
+    )
+    from sim.distributed_seeds import parse_seeds, run_seeds
+    from sim.sweep_report import csv_text
+    from ucql.errors import UcqlError
+    from ucql.fileio import write_json_atomic, write_text_atomic
+
+    seeds = parse_seeds(args.seeds)
+    if args.jobs is not None and args.jobs < 1:
+        raise UcqlError(f"--jobs: must be at least 1, got {args.jobs}")
+    if not 0 <= args.margin < 1:
+        raise UcqlError(f"--margin: must be within [0, 1), got {args.margin}")
+    say = (lambda _l: None) if args.quiet else (lambda line: print(line, file=sys.stderr))
+    say(
+        f"{len(seeds)} seeds x {len(configs)} worker counts = {len(seeds) * len(configs)} runs "
+        f"-> {out}"
+    )
+    by_seed = run_seeds(
+        scenario,
+        configs,
+        seeds,
+        out,
+        backend="ray" if args.backend == "ray" else "local",
+        workers=args.jobs,
+        address=args.address,
+        progress=say,
+    )
+    rows = seed_rows(by_seed)
+    summary = seed_summary(rows, args.margin)
+    write_text_atomic(out / "seeds.csv", csv_text(rows))
+    write_json_atomic(out / "seeds_summary.json", {"summary": summary, "rows": rows})
+    plot_seed_finals(rows, out / "final_accuracy.png")
+    print(format_seed_summary(summary))
+    print(
+        f"\nwrote {out}/: seeds.csv, seeds_summary.json, final_accuracy.png, "
+        "seed<S>/workers<N>/distributed.json and q_final.npz"
+    )
+    return 0

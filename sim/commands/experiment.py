@@ -35,6 +35,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default=None,
         help="how Q_A acts in the After test (default softmax, the paper's)",
     )
+    p.add_argument(
+        "--perception",
+        choices=("noisy", "truth"),
+        default=None,
+        help="fast mode: noisy = through the fitted perception-noise model (default); "
+        "truth = the ground-truth phase, no perception errors",
+    )
     p.add_argument("--no-baselines", action="store_true", help="skip never-call / always-call")
     p.add_argument("--no-video", action="store_true", help="skip the sample-episode video")
     p.add_argument("--out", type=Path, default=None, help="default: runs/<scenario>-seed<S>")
@@ -56,6 +63,7 @@ def run(args: argparse.Namespace) -> int:
         "before_hours": args.before_hours,
         "after_hours": args.after_hours,
         "after_policy": args.after_policy,
+        "perception": args.perception,
     }
     if args.no_baselines:
         overrides["baselines"] = False
@@ -65,10 +73,9 @@ def run(args: argparse.Namespace) -> int:
         config = load_experiment_config(scenario, overrides, file=str(path))
     except UcqlError as exc:
         raise UcqlError(f"{exc} (from the scenario or the command line)") from None
-    if args.mode == "fast":
-        from sim.experiment_runner import fast_session_runner as runner
-    else:
-        from sim.experiment_runner import rendered_session_runner as runner
+    from sim.experiment_job import session_runner
+
+    runner = session_runner(args.mode, config.perception)
     out = args.out or Path("runs") / f"{scenario.name}-seed{args.seed}"
     experiment = Experiment(
         scenario,
