@@ -19,6 +19,12 @@ is averaged over the actors that updated it, weighted by how often each did (pla
 would overshoot: two actors each moving Q(s, a) halfway to the same target would carry it past
 it), and T(s) is cooled once per update of s anywhere.
 
+Round length. The merged table is exact whatever the round length, but within a round every
+actor acts on the broadcast table plus only its own updates: the others' experience of the
+round (workers x sync_minutes lobby-minutes in all) reaches it only at the merge. Long rounds
+therefore cost policy quality, growing with the number of lobbies; 1-minute rounds (the
+default) measured as good as one lobby with 2 and 4 workers over 20 seeds.
+
 Why synchronous rounds: the result then depends on the seeds and the round length only, never
 on timing, so a run is reproducible and ``ray`` and ``inline`` (the same actors in this process,
 one after another, no Ray needed) give identical tables. With one worker the sync is an
@@ -72,7 +78,11 @@ class DistributedConfig:
     """How the lobbies learn together and how the learning is measured."""
 
     workers: int = 2
-    sync_minutes: float = 10.0  # simulated minutes per actor between broadcasts (K)
+    # Simulated minutes per actor between broadcasts. Short, because a round pools workers x
+    # sync_minutes lobby-minutes that no actor sees until the merge: over 20 seeds, 4 lobbies
+    # at 10 min learned a worse policy than one (-0.044, p = 0.044), at 1 min as good
+    # (docs/benchmarks.md).
+    sync_minutes: float = 1.0
     merge: Merge = "transitions"
     learn_hours: float = 13.5  # lobby hours of learning, all workers together (3 paper days)
     hours_per_day: float = 4.5  # a lobby opens empty each day (as in sim.experiment)
@@ -154,7 +164,10 @@ class LobbyWorker:
     """One learning lobby: simulated days of ``hours_per_day`` with their own passersby.
 
     Day d of worker w is seeded like :mod:`sim.experiment`'s learning session ``w*1000 + d``,
-    so worker 0 meets exactly the passersby of a single-lobby experiment with the same seed.
+    so worker 0's lobby draws the arrivals of a single-lobby experiment with the same seed. (Its
+    days run in rounds, not in one call, and a round boundary that falls inside a crowd step
+    splits that step, so the paths drift apart after a while: the same people, not the same
+    episode log; see :meth:`sim.fast.FastSimulation.run`.)
     """
 
     def __init__(

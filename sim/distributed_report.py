@@ -1,10 +1,12 @@
 """Distributed learning runs side by side: time to the target per worker count, and whether the
 policy the lobbies learned together is as good as one lobby's.
 
-"As good" is tested, not eyeballed: each final policy meets the same test passersby as the
-one-worker (single-lobby) policy, and a two-sided pooled two-proportion z-test on their After
-accuracies says whether the difference is more than test noise. Together with N_u and N_d per
-hour, that is what a reader should trust.
+"As good" is tested, not eyeballed. On one seed (``--compare``) each final policy meets the same
+test passersby as the one-worker (single-lobby) policy, and a two-sided pooled two-proportion
+z-test on their After accuracies says whether the two tables differ by more than test noise.
+That is not yet "N lobbies learn as well as one": single-lobby learning itself gives different
+tables on different seeds. Over seeds (``--seeds``, :func:`seed_summary`) the worker counts are
+paired seed by seed and "as good" is a non-inferiority test; that is the answer to trust.
 """
 
 from __future__ import annotations

@@ -249,7 +249,13 @@ class FastSimulation:
         self.steps = 0
 
     def run(self, hours: float, progress: Callable[[float], None] | None = None) -> None:
-        """Simulate ``hours`` more lobby hours; ``progress(t)`` is called every simulated minute."""
+        """Simulate ``hours`` more lobby hours; ``progress(t)`` is called every simulated minute.
+
+        The same calls give the same run. Splitting a run into several calls can change it: the
+        last crowd step of a call is cut short at its end, and after an empty-lobby jump the
+        steps are off the ``dt`` grid, so a split there integrates differently from one long
+        call (measured: 60 one-minute calls vs one 1-hour call on paper_lobby differ; two
+        half-hour calls happened not to). The experiment runs each session in one call."""
         if not math.isfinite(hours) or hours < 0:
             raise ValueError(f"hours: must be a non-negative number, got {hours}")
         started = time.perf_counter()

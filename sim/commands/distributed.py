@@ -33,8 +33,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--sync-minutes",
         type=float,
-        default=10.0,
-        help="simulated minutes per lobby between broadcasts (default 10)",
+        default=1.0,
+        help="simulated minutes per lobby between broadcasts (default 1: longer rounds leave "
+        "the actors acting on a staler table, which costs policy quality as lobbies are added)",
     )
     p.add_argument(
         "--learn-hours",
