@@ -70,9 +70,7 @@ def compare_rows(results: list[DistributedResult]) -> list[dict[str, Any]]:
 def format_compare(rows: list[dict[str, Any]]) -> str:
     """The table printed by ``ucql learn-distributed --compare``."""
 
-    def f(v: Any, spec: str) -> str:
-        return "-" if v is None else format(v, spec)
-
+    f = _cell
     base_wall = rows[0]["wall_s_to_target"]
     head = (
         f"{'workers':>7} {'ep→target':>9} {'per wkr':>8} {'lobby-h':>8} {'h/lobby':>8} "
@@ -89,7 +87,7 @@ def format_compare(rows: list[dict[str, Any]]) -> str:
             f"{f(r.get('hours_per_lobby_to_target'), '.2f'):>8} "
             f"{f(r['wall_s_to_target'], '.2f'):>7} "
             f"{f(speed, '.2f'):>8} | {r['final_accuracy']:>9.3f} {r['final_nu_per_h']:>6.2f} "
-            f"{r['final_nd_per_h']:>6.2f} {f(_finite(r['p_vs_first']), '.3f'):>7} "
+            f"{r['final_nd_per_h']:>6.2f} {f(r['p_vs_first'], '.3f'):>7} "
             f"{r['train_wall_s']:>8.2f}"
         )
     target = rows[0]["target"]
@@ -103,8 +101,9 @@ def format_compare(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def _finite(v: float) -> float | None:
-    return None if v != v else v  # NaN -> None (shown as "-")
+def _cell(v: Any, spec: str) -> str:
+    """A table cell: ``v`` formatted, or "-" where there is no value (None or NaN)."""
+    return "-" if v is None or v != v else format(v, spec)
 
 
 def plot_curves(results: list[DistributedResult], path: Path) -> None:
@@ -173,12 +172,13 @@ def seed_summary(rows: list[dict[str, Any]], margin: float = 0.05) -> list[dict[
         mine = {r["seed"]: r for r in rows if r["workers"] == n}
         seeds = sorted(mine)
         acc = [mine[s]["final_accuracy"] for s in seeds]
+        acc_mean, acc_half = mean_ci(acc)
         reached = [mine[s] for s in seeds if mine[s]["reached"]]
         row: dict[str, Any] = {
             "workers": n,
             "seeds": len(seeds),
-            "accuracy_mean": mean_ci(acc)[0],
-            "accuracy_ci95": mean_ci(acc)[1],
+            "accuracy_mean": acc_mean,
+            "accuracy_ci95": acc_half,
             "accuracy_min": min(acc),
             "accuracy_max": max(acc),
             "nu_per_h_mean": mean_ci([mine[s]["final_nu_per_h"] for s in seeds])[0],
@@ -222,9 +222,7 @@ def seed_summary(rows: list[dict[str, Any]], margin: float = 0.05) -> list[dict[
 def format_seed_summary(summary: list[dict[str, Any]]) -> str:
     """The table printed by ``ucql learn-distributed --compare ... --seeds ...``."""
 
-    def f(v: Any, spec: str) -> str:
-        return "-" if v is None or v != v else format(v, spec)
-
+    f = _cell
     first = summary[0]["workers"]
     head = (
         f"{'workers':>7} {'seeds':>5} {'final acc (95% CI)':>19} {'min-max':>11} {'N_u/h':>6} "

@@ -62,3 +62,21 @@ def test_the_printed_table_has_one_line_per_worker_count():
     assert lines[0].split()[0] == "workers"
     assert lines[2].split()[0] == "1" and lines[3].split()[0] == "4"
     assert "+0.000" in lines[3]
+
+
+def test_the_one_seed_table_shows_missing_values_as_dashes():
+    from sim.distributed_report import format_compare
+
+    row = {
+        "workers": 1, "target": 0.7, "reached": True, "episodes_to_target": 30,
+        "episodes_to_target_per_worker": 30.0, "lobby_hours_to_target": 6.0,
+        "hours_per_lobby_to_target": 6.0, "wall_s_to_target": 2.0, "final_accuracy": 0.8,
+        "final_nu_per_h": 1.0, "final_nd_per_h": 0.1, "p_vs_first": float("nan"),
+        "train_wall_s": 3.0,
+    }  # fmt: skip
+    missed = row | {"workers": 4, "reached": False, "wall_s_to_target": None, "p_vs_first": 0.25}
+    lines = format_compare([row, missed]).splitlines()
+    first, second = lines[2].split(), lines[3].split()
+    assert first[first.index("|") + 4] == "-"  # no test of the baseline against itself
+    assert second[5:7] == ["-", "-"]  # no wall time to a target it did not reach, no speed-up
+    assert "0.250" in lines[3]
