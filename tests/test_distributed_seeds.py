@@ -113,3 +113,10 @@ def test_per_lobby_hours_give_every_lobby_the_same_learning_time(tmp_path, capsy
 def test_a_worker_count_named_twice_is_refused(tmp_path):
     with pytest.raises(UcqlError, match="named twice"):
         run_seeds(load_scenario("paper_lobby"), counts(1, 1), [0], tmp_path)
+
+
+def test_jobs_without_seeds_is_refused_with_one_line(tmp_path, capsys):
+    argv = ["learn-distributed", "paper_lobby", "--jobs", "2", "--out", str(tmp_path)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--jobs" in err[0]

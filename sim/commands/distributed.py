@@ -115,19 +115,20 @@ def run(args: argparse.Namespace) -> int:
             stop_at_target=args.stop_at_target,
             seed=args.seed,
         )
-        scale = (lambda n: n) if args.per_lobby else (lambda n: 1)
         configs = [
             replace(
                 base,
                 workers=n,
-                learn_hours=args.learn_hours * scale(n),
-                eval_every_hours=args.eval_every * scale(n),
+                learn_hours=args.learn_hours * (n if args.per_lobby else 1),
+                eval_every_hours=args.eval_every * (n if args.per_lobby else 1),
             )
             for n in counts
         ]
     except ValueError as exc:
         raise ConfigError(str(exc), key="command line") from None
     out = args.out or Path("runs") / "distributed" / scenario.name
+    if args.seeds is None and args.jobs is not None:
+        raise UcqlError("--jobs: only with --seeds (one run's lobbies are --workers)")
     if args.seeds is not None:
         return _run_seeds(args, scenario, configs, out)
     results: list = []
