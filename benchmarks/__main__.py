@@ -26,6 +26,10 @@ BENCHMARKS: dict[str, tuple[str, list[str]]] = {
     "simulate": ("fast path sim-s per wall-s", ["--hours", "2"]),
     "experiment": ("fast experiment wall time, sim-h per wall-s", ["--learn-days", "1"]),
     "sweep": ("sweep throughput, 1 and 2 workers, local and Ray", ["--tasks", "4"]),
+    "paper_targets": (
+        "the paper's result targets per seed, seeds 0-4, full protocol (exit 1 if missed)",
+        ["--seeds", "0", "--workers", "1"],
+    ),
     "fidelity": (
         "rendered vs fast mode on the same seed (quick protocol)",
         ["--learn-days", "0.05", "--before-hours", "0.2", "--after-hours", "0.2"],
@@ -81,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
         summary.append((name, rc, time.perf_counter() - t))
     print("\n=== summary ===")
     for name, rc, wall in summary:
-        print(f"{name:<11} {'ok' if rc == 0 else f'exit {rc}':<8} {wall:7.1f} s")
+        print(f"{name:<13} {'ok' if rc == 0 else f'exit {rc}':<8} {wall:7.1f} s")
     return 0 if all(rc == 0 for _, rc, _ in summary) else 1
 
 

@@ -33,7 +33,6 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-import contextlib
 import math
 from dataclasses import dataclass
 from types import TracebackType
@@ -491,5 +490,9 @@ class D435Camera:
         self.close()
 
     def __del__(self) -> None:
-        with contextlib.suppress(Exception):  # interpreter shutdown: GL may already be gone
+        # At interpreter shutdown GL, and even this module's globals (contextlib), may be gone:
+        # a bare try needs no global name.
+        try:  # noqa: SIM105 - contextlib.suppress would be a global lookup too
             self.close()
+        except Exception:
+            pass

@@ -91,6 +91,9 @@ class DistributedConfig:
     final_eval_hours: float = 26.7  # the final policy's test (the paper's After)
     target_accuracy: float = 0.75
     stop_at_target: bool = False  # stop learning at the first evaluation that reaches it
+    # How the table acts when evaluated: as the experiment's After test does
+    # (ExperimentConfig.after_policy), so a distributed accuracy reads like an After accuracy.
+    eval_policy: Literal["softmax", "greedy"] = "greedy"
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -110,6 +113,8 @@ class DistributedConfig:
             raise ValueError("sync_minutes: must not exceed a day")
         if not 0 <= self.target_accuracy <= 1:
             raise ValueError(f"target_accuracy: must be within [0, 1], got {self.target_accuracy}")
+        if self.eval_policy not in ("softmax", "greedy"):
+            raise ValueError(f"eval_policy: must be softmax or greedy, got {self.eval_policy!r}")
 
 
 @dataclass
@@ -227,10 +232,14 @@ class LobbyWorker:
             (cells[0], cells[1], cells[2], cells[3]),
         )
 
-    def evaluate(self, table: QTable, seed: int, session: int, hours: float) -> dict[str, Any]:
+    def evaluate(
+        self, table: QTable, seed: int, session: int, hours: float, policy: str = "greedy"
+    ) -> dict[str, Any]:
         """:func:`evaluate_table` on this worker's process (the learner spreads the test
         sessions over the actors, which hold the cluster's CPUs)."""
-        return evaluate_table(self.scenario, self.agent.config, table, seed, session, hours)
+        return evaluate_table(
+            self.scenario, self.agent.config, table, seed, session, hours, policy=policy
+        )
 
     def _collect(self, cells: list[int], close: bool) -> int:
         assert self.sim is not None
@@ -281,16 +290,18 @@ def evaluate_table(
     seed: int,
     session: int,
     hours: float,
+    *,
+    policy: str = "greedy",
 ) -> dict[str, Any]:
-    """One After-test session (learning off) of ``table`` on the passersby that
-    :mod:`sim.experiment` meets in After session ``session`` for ``seed``."""
+    """One After-test session (learning off, acting by ``policy``) of ``table`` on the
+    passersby that :mod:`sim.experiment` meets in After session ``session`` for ``seed``."""
     from sim.policies import FrozenAgent
 
     seq = np.random.SeedSequence([seed, 3, session])  # sim.experiment: "after" = 3
     rng = np.random.default_rng(
         np.random.SeedSequence([seed, 100 + PHASES.index("after"), session])
     )
-    cfg = AgentConfig(**{**asdict(agent_config), "learning": False})
+    cfg = AgentConfig(**{**asdict(agent_config), "learning": False, "policy": policy})
     agent = FrozenAgent(cfg, rng, table.q, table.temperatures, table.update_counts)
     sim = FastSimulation(scenario, int(seq.generate_state(1)[0]), agent)
     sim.run(hours)
@@ -354,9 +365,10 @@ class DistributedResult:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any], table: QTable) -> DistributedResult:
-        """The inverse of :meth:`to_dict` (with the table read from its policy file)."""
+        """The inverse of :meth:`to_dict` (with the table read from its policy file). A file
+        written before ``eval_policy`` existed was evaluated by softmax."""
         return cls(
-            DistributedConfig(**d["config"]),
+            DistributedConfig(**{"eval_policy": "softmax", **d["config"]}),
             d["evaluations"],
             d["reached"],
             d["final"],
@@ -379,13 +391,15 @@ class _Inline:
             for w in range(cfg.workers)
         ]
         self.scenario, self.agent_config = scenario, agent_config
+        self.policy = cfg.eval_policy
 
     def round(self, table: QTable, minutes: float) -> list[RoundReport]:
         return [w.run(table, minutes) for w in self.workers]
 
     def evaluate(self, table: QTable, seed: int, sessions: list[tuple[int, float]]) -> list[dict]:
         return [
-            evaluate_table(self.scenario, self.agent_config, table, seed, i, h) for i, h in sessions
+            evaluate_table(self.scenario, self.agent_config, table, seed, i, h, policy=self.policy)
+            for i, h in sessions
         ]
 
     def close(self) -> None:
@@ -409,6 +423,7 @@ class _OnRay:
             for w in range(cfg.workers)
         ]
         self.agent_config = agent_config
+        self.policy = cfg.eval_policy
 
     def round(self, table: QTable, minutes: float) -> list[RoundReport]:
         ref = self.ray.put(table)
@@ -418,7 +433,8 @@ class _OnRay:
         ref = self.ray.put(table)
         n = len(self.actors)
         calls = [
-            self.actors[k % n].evaluate.remote(ref, seed, i, h) for k, (i, h) in enumerate(sessions)
+            self.actors[k % n].evaluate.remote(ref, seed, i, h, self.policy)
+            for k, (i, h) in enumerate(sessions)
         ]
         return self.ray.get(calls)
 

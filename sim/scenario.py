@@ -867,10 +867,14 @@ class ExperimentConfig:
     after_hours: float = 26.7
     baselines: bool = True  # never-call and always-call on After's passersby
     sample_videos: int = 3  # episodes kept (poses) for the video
-    # How Q_A acts in the After test. "softmax" at its learned per-state temperatures is the
-    # paper's policy; "greedy" exploits Q_A (states it barely visited then wait instead of
-    # drawing at T ~ 1 among ten actions, six of which speak).
-    after_policy: Literal["softmax", "greedy"] = "softmax"
+    # How Q_A acts in the After test. "greedy" (the default) exploits Q_A: the paper chose
+    # softmax "to find an action that has a higher value", which a test with learning off no
+    # longer does, and at its learned temperatures the states Q_A barely visited (a few
+    # updates, T ~ 1) draw among ten actions, six of which speak, so every passerby whose
+    # estimated phase changes risks a random call. "softmax" at the learned temperatures is
+    # the literal reading (docs/reward_design.md has both). The Before test stays Q_B at
+    # T = 1: that is how the paper's robot acted before it learned.
+    after_policy: Literal["softmax", "greedy"] = "greedy"
     # What the fast path's estimator sees. "noisy": ground truth through the fitted
     # perception-noise model (the default: the fast path does not pretend perception is
     # perfect); "truth": the addressed person's ground-truth phase, to tell what perception

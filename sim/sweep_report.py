@@ -170,13 +170,15 @@ def _cell(v: Any) -> Any:
 
 
 def write_report(result: SweepResult, out: Path) -> str:
-    """results.csv, summary.csv and sweep.png into ``out``; returns the printed summary."""
+    """results.csv, summary.csv, sweep.png and seeds.png into ``out``; returns the printed
+    summary."""
     rows = result_rows(result)
     summary = summarise(rows)
     write_text_atomic(out / "results.csv", csv_text(rows))
     write_text_atomic(out / "summary.csv", csv_text(summary))
     if summary:
         plot_summary(summary, out / "sweep.png")
+        plot_seeds(rows, out / "seeds.png")
     return format_summary(summary)
 
 
@@ -214,4 +216,61 @@ def plot_summary(summary: list[dict[str, Any]], path: Path) -> None:
     axes[-1].set_xticks(x, labels, rotation=30, ha="right", fontsize=8)
     n = sorted({s["n"] for s in summary})
     fig.suptitle(f"sweep: mean and 95% CI over {'/'.join(map(str, n))} seeds per setting")
+    save_figure(fig, path)
+
+
+def plot_seeds(rows: list[dict[str, Any]], path: Path) -> None:
+    """Every seed's Before and After accuracy per setting, the same seed joined across
+    settings: a mean can hide the one seed that learned badly, and a paired comparison is read
+    off the lines."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from ucql.plots import save_figure
+
+    groups: dict[str, dict[int, dict[str, Any]]] = {}
+    for r in rows:
+        label = f"{r['scenario']}\n{r['setting']}" + (
+            "" if r["mode"] == "fast" else f" [{r['mode']}]"
+        )
+        groups.setdefault(label, {})[r["seed"]] = r
+    labels = list(groups)
+    x = np.arange(len(labels))
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.4 * len(labels) + 2), 5))
+    seeds = sorted({seed for g in groups.values() for seed in g})
+    spread = np.linspace(-0.08, 0.08, len(seeds)) if len(seeds) > 1 else np.zeros(1)
+    offset = dict(zip(seeds, spread, strict=True))  # a seed keeps its place in every column
+    for seed in seeds:
+        after = [groups[lab].get(seed, {}).get("after_accuracy", np.nan) for lab in labels]
+        ax.plot(x + offset[seed], after, color="#1f77b4", alpha=0.25, lw=0.8, zorder=1)
+    for i, lab in enumerate(labels):
+        g = groups[lab]
+        mine = sorted(g)
+        dx = np.array([offset[s_] for s_ in mine])
+        after = [g[s_]["after_accuracy"] for s_ in mine]
+        before = [g[s_]["before_accuracy"] for s_ in mine]
+        ax.scatter(
+            i + dx - 0.3,
+            before,
+            s=14,
+            color="#9e9e9e",
+            zorder=2,
+            label="Before" if i == 0 else None,
+        )
+        ax.scatter(
+            i + dx, after, s=18, color="#1f77b4", zorder=3, label="After" if i == 0 else None
+        )
+        ax.annotate(
+            f"min {min(after):.3f}",
+            (i, min(after)),
+            xytext=(12, -4),
+            textcoords="offset points",
+            fontsize=7,
+        )
+    ax.set_xticks(x, labels, rotation=30, ha="right", fontsize=8)
+    ax.set_ylabel("accuracy")
+    ax.set_ylim(0.0, 1.0)
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
+    ax.set_title(f"every seed's accuracy ({len(seeds)} seeds; lines join a seed across settings)")
     save_figure(fig, path)

@@ -84,7 +84,7 @@ class SearchSpace:
     """What the search may set (see the module docstring); a fixed value: low = high."""
 
     call_cost: Range = Range(0.0, 6.0)
-    explain_cost: Range = Range(0.0, 4.0)
+    explain_cost: Range = Range(0.0, 6.0)  # the default (5) inside, with room on both sides
     goodbye_cost: Range = Range(0.0, 4.0)
     gesture_cost: Range = Range(0.0, 0.5)
     leave_scale: Range = Range(0.0, 4.0)

@@ -110,3 +110,36 @@ def test_bad_configs_are_refused():
         DistributedConfig(workers=0)
     with pytest.raises(ValueError, match="sync_minutes"):
         DistributedConfig(sync_minutes=10_000)
+
+
+def test_an_evaluation_is_the_experiments_after_test_of_the_same_table(tmp_path):
+    """Distributed accuracies read like After accuracies: the same passersby, and by default
+    the same (greedy) policy as ExperimentConfig.after_policy."""
+    from sim.distributed import evaluate_table
+    from sim.experiment import Experiment
+    from sim.experiment_job import session_runner
+    from sim.scenario import ExperimentConfig
+    from ucql.policy_io import load_policy
+
+    sc = load_scenario("paper_lobby")
+    config = ExperimentConfig(
+        learn_days=0.25, before_hours=0.5, after_hours=2.0, baselines=False, sample_videos=0
+    )
+    assert DistributedConfig().eval_policy == config.after_policy == "greedy"
+    m = Experiment(
+        sc,
+        tmp_path,
+        seed=3,
+        config=config,
+        runner=session_runner("fast"),
+        progress=False,
+        figures=False,
+    ).run()
+    p = load_policy(tmp_path / "q_after.npz")
+    table = QTable(p.q, p.temperatures, p.update_counts)
+    cells = ("tp", "fp", "fn", "tn")
+    after = [m["after"][k] for k in cells]
+    greedy = evaluate_table(sc, sc.agent, table, 3, 0, 2.0)
+    softmax = evaluate_table(sc, sc.agent, table, 3, 0, 2.0, policy="softmax")
+    assert [greedy[k] for k in cells] == after
+    assert [softmax[k] for k in cells] != after  # the policy shows in the result

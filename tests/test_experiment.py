@@ -198,7 +198,15 @@ def test_the_table_reads_like_the_papers(scenario, tmp_path):
         assert word in table
 
 
-def test_the_after_test_can_exploit_q_a_greedily(scenario, tmp_path):
+@pytest.mark.parametrize(
+    ("after_policy", "expected"),
+    [(None, "greedy"), ("greedy", "greedy"), ("softmax", "softmax")],
+)
+def test_the_after_test_exploits_q_a_greedily_by_default_and_softmax_on_request(
+    scenario, tmp_path, after_policy, expected
+):
+    """Learning and Before act by softmax (Q_B at T = 1 is how the robot acted before it
+    learned); After acts greedily unless the literal softmax reading is asked for."""
     seen = []
 
     class Spy(ScriptedRunner):
@@ -206,6 +214,7 @@ def test_the_after_test_can_exploit_q_a_greedily(scenario, tmp_path):
             seen.append((policy, None if agent is None else agent.config.policy))
             return super().__call__(scenario, seed, agent, policy, hours, progress)
 
+    chosen = {} if after_policy is None else {"after_policy": after_policy}
     config = ExperimentConfig(
         learn_days=1,
         hours_per_day=2.0,
@@ -213,7 +222,24 @@ def test_the_after_test_can_exploit_q_a_greedily(scenario, tmp_path):
         after_hours=2.0,
         baselines=False,
         sample_videos=0,
-        after_policy="greedy",
+        **chosen,
     )
     Experiment(scenario, tmp_path, seed=1, config=config, runner=Spy(), progress=False).run()
-    assert seen == [("agent", "softmax"), ("agent", "softmax"), ("agent", "greedy")]
+    assert seen == [("agent", "softmax"), ("agent", "softmax"), ("agent", expected)]
+
+
+def test_the_papers_protocol_on_paper_lobby_seed_0_meets_the_result_targets(tmp_path):
+    """The headline result, end to end on the fast path with the shipped defaults: Before in
+    the paper's range, After at least 0.75 and significantly better, discomfort down, and no
+    fewer service users than before learning. benchmarks/paper_targets.py checks five seeds."""
+    from sim.experiment_job import ExperimentJob, run_experiment_job
+
+    scenario = load_scenario("paper_lobby")
+    config = ExperimentConfig(baselines=False, sample_videos=0)
+    m = run_experiment_job(ExperimentJob(scenario, config, 0, str(tmp_path)))["metrics"]
+    before, after = m["before"], m["after"]
+    assert 0.25 <= before["accuracy"] <= 0.40
+    assert after["accuracy"] >= 0.75
+    assert m["p_value"] < 0.01
+    assert after["n_discomfort"] / after["hours"] < before["n_discomfort"] / before["hours"]
+    assert after["n_used"] / after["hours"] >= before["n_used"] / before["hours"]

@@ -62,3 +62,24 @@ def test_bad_reward_settings_name_the_key(data, key):
     with pytest.raises(ConfigError) as err:
         from_mapping(RewardConfig, data, file="s.yaml", path="reward")
     assert str(err.value).startswith(f"s.yaml: {key}")
+
+
+def test_a_lucky_explanation_to_someone_who_keeps_hesitating_erodes_within_a_few_loops():
+    """Why explaining costs 5 by default: with alpha = 0.5 a hesitating person who stays
+    hesitating through the explanation (s_33 -a8-> s_33) moves Q(s_33, a8) to about itself
+    minus half the cost. After one early success the value must fall below waiting's (0, never
+    tried) within a few such loops, or softmax never tries waiting there again."""
+    from ucql.agent import AgentConfig, UCQLAgent, initial_q_function
+
+    reward = RewardFunction()
+    agent = UCQLAgent(AgentConfig(), None, initial_q_function())
+    hh, established = s(3, 3), s(3, 5)
+    success = reward(hh, Action.EXPLAIN_SERVICE, established)
+    agent.update(hh, Action.EXPLAIN_SERVICE, success, established)
+    lucky = agent.q[hh, Action.EXPLAIN_SERVICE]
+    assert lucky > 4.0
+    loops = 0
+    while agent.q[hh, Action.EXPLAIN_SERVICE] > agent.q[hh, Action.WAIT]:
+        agent.update(hh, Action.EXPLAIN_SERVICE, reward(hh, Action.EXPLAIN_SERVICE, hh), hh)
+        loops += 1
+    assert loops <= 3

@@ -110,7 +110,7 @@ def test_a_local_sweep_writes_its_table_and_resumes_without_redoing_done_tasks(t
     out = tmp_path / "out"
     first = run_sweep(tasks, out, workers=2, progress=lambda _l: None)
     assert first.complete and first.ran == 2
-    for name in ("results.csv", "summary.csv", "sweep.png"):
+    for name in ("results.csv", "summary.csv", "sweep.png", "seeds.png"):
         assert (out / name).exists()
     csv_text = (out / "results.csv").read_text()
     assert len(csv_text.splitlines()) == 3

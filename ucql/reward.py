@@ -11,8 +11,13 @@ do not drive others away):
 
 - V_a: speaking to someone costs (a call that achieves nothing must lose to waiting, and by
   more than the softmax temperature, or a lightly trained state keeps calling): greetings and
-  small talk 4, goodbye 3, explaining the service 1.5 (it is the call that pays off when
-  someone has arrived); gestures cost almost nothing.
+  small talk 4, goodbye 3, explaining the service 5; gestures cost almost nothing. Explaining
+  is dear because of how alpha = 0.5 learns: a person who keeps hesitating while the robot
+  explains (s_33 -a8-> s_33) moves Q(s_33, a8) to about itself minus half the cost. After one
+  early success (Q about 7.75) it took eleven such loops at a cost of 1.5 to fall back below
+  waiting, which softmax meanwhile never tried again, so a8 locked in on some seeds for good;
+  at 5 it takes three, and those states get to compare waiting with explaining
+  (docs/reward_design.md; tests/test_reward.py checks the count).
 - V_s: a passerby who was paying attention (looking, hesitating, approaching) and then turns
   away or leaves right after the robot acted is the discomfort signal we can observe; leaving
   while passing by is penalised less (crossers leave anyway, but a startled one leaves sooner).
@@ -21,7 +26,8 @@ do not drive others away):
   reaching Established adds 10 (the paper's commented-out r_H = 10).
 
 These defaults were chosen in simulation on paper_lobby (docs/reward_design.md): with them the
-learned Q_A waits for crossers and explains the service to people who hesitate or arrive.
+learned Q_A (seed 0) waits for crossers, answers people who hesitate or approach with a gesture
+(joy motion, blink) and explains the service to those who arrive.
 """
 
 from __future__ import annotations
@@ -40,7 +46,7 @@ def _default_action_values() -> dict[Action, float]:
         Action.SAY_SORRY: -4.0,
         Action.SAY_EXCUSE_ME: -4.0,
         Action.SAY_RAINY: -4.0,
-        Action.EXPLAIN_SERVICE: -1.5,
+        Action.EXPLAIN_SERVICE: -5.0,
         Action.SAY_GOODBYE: -3.0,
     }
     gestures = {Action.LOOK_AT: -0.05, Action.JOY_MOTION: -0.1, Action.BLINK: -0.05}

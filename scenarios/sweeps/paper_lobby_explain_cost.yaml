@@ -5,7 +5,8 @@
 #   ucql sweep scenarios/sweeps/paper_lobby_explain_cost.yaml --workers 2
 name: paper_lobby_explain_cost
 description: >-
-  V_a of explaining the service (a8) from the default -1.5 to -5, seeds 0-9, full protocol:
+  V_a of explaining the service (a8) from the previous default -1.5 to -5 (the default now),
+  seeds 0-9, full protocol, softmax After test:
   After accuracy against service users and discomfort per hour.
 scenarios: [paper_lobby]
 seeds: {start: 0, count: 10}
@@ -13,5 +14,6 @@ modes: [fast]
 experiment:
   baselines: false
   sample_videos: 0
+  after_policy: softmax   # as when docs/reward_design.md's table was measured (now greedy)
 grid:
   reward.action_values.explain_service: [-1.5, -3.0, -4.0, -5.0]

@@ -63,6 +63,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="test hours of the final policy (default 26.7, the paper's After)",
     )
     p.add_argument("--target-accuracy", type=float, default=0.75)
+    p.add_argument(
+        "--eval-policy",
+        choices=("softmax", "greedy"),
+        default="greedy",
+        help="how the table acts when evaluated (default greedy, as the experiment's After test)",
+    )
     p.add_argument("--stop-at-target", action="store_true")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(
@@ -112,6 +118,7 @@ def run(args: argparse.Namespace) -> int:
             eval_hours=args.eval_hours,
             final_eval_hours=args.final_eval_hours,
             target_accuracy=args.target_accuracy,
+            eval_policy=args.eval_policy,
             stop_at_target=args.stop_at_target,
             seed=args.seed,
         )

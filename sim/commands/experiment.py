@@ -33,7 +33,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--after-policy",
         choices=("softmax", "greedy"),
         default=None,
-        help="how Q_A acts in the After test (default softmax, the paper's)",
+        help="how Q_A acts in the After test (default greedy; softmax = at its learned "
+        "temperatures, the literal reading of the paper)",
     )
     p.add_argument(
         "--perception",

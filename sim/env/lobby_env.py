@@ -120,7 +120,10 @@ class LobbyEnv(gym.Env[Any, int]):
     it (``info["lobby_seed"]``), or takes ``options={"lobby_seed": n}`` to meet the passersby of
     ``FastSimulation(scenario, n)``.
 
-    **Versions**: v0, the first: ground-truth perception, reward from the scenario file.
+    **Versions**: v0, the first: ground-truth perception, reward from the scenario file. Within
+    v0 the project's default reward changed once (2026-12-15: explaining the service, a8, costs
+    5 instead of 1.5), so returns on a scenario without its own ``reward.action_values`` moved;
+    set the value in the scenario to pin it.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
