@@ -28,14 +28,6 @@ AFTER_MIN = 0.75
 P_MAX = 0.01
 
 
-def seed_list(text: str) -> list[int]:
-    """'0-4' or '0,3,7' -> a list of seeds."""
-    if "-" in text:
-        first, last = (int(x) for x in text.split("-", 1))
-        return list(range(first, last + 1))
-    return [int(x) for x in text.split(",")]
-
-
 def checks(metrics: dict) -> dict[str, bool]:
     before, after = metrics["before"], metrics["after"]
     return {
@@ -50,26 +42,37 @@ def checks(metrics: dict) -> dict[str, bool]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="paper_lobby")
-    parser.add_argument("--seeds", default="0-4", help="e.g. 0-4 or 0,3,7 (default 0-4)")
+    parser.add_argument(
+        "--seeds",
+        nargs="+",
+        default=["0-4"],
+        help="seeds or ranges, e.g. 0-4 or 0 3 7 (default 0-4)",
+    )
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--learn-days", type=float, default=None, help="default: the scenario's")
     args = parser.parse_args(argv)
     root = str(Path(__file__).resolve().parent.parent)
     if root not in sys.path:
         sys.path.insert(0, root)
+    from sim.distributed_seeds import parse_seeds
     from sim.experiment import load_experiment_config
     from sim.experiment_job import ExperimentJob, run_experiment_job
     from sim.parallel import Job, run_jobs
     from sim.scenario import load_scenario
+    from ucql.errors import UcqlError
 
-    seeds = seed_list(args.seeds)
+    try:
+        seeds = parse_seeds(args.seeds)
+    except UcqlError as exc:
+        print(f"paper_targets: {exc}", file=sys.stderr)
+        return 2
     scenario = load_scenario(args.scenario)
     overrides: dict = {"baselines": False, "sample_videos": 0}
     if args.learn_days is not None:
         overrides["learn_days"] = args.learn_days
     config = load_experiment_config(scenario, overrides)
     print(
-        f"paper targets: {args.scenario}, seeds {args.seeds}, {args.workers} workers, "
+        f"paper targets: {args.scenario}, seeds {' '.join(args.seeds)}, {args.workers} workers, "
         f"learn {config.learn_days:g} d x {config.hours_per_day:g} h, Before "
         f"{config.before_hours:g} h, After {config.after_hours:g} h ({config.after_policy})"
     )
