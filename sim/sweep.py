@@ -287,7 +287,8 @@ def run_sweep(
     max_retries: int = 2,
     progress: Callable[[str], None] | None = None,
 ) -> SweepResult:
-    """Run every task not yet done; write results.csv, summary.csv and sweep.png into ``out``."""
+    """Run every task not yet done; write results.csv, summary.csv, sweep.png and seeds.png
+    into ``out``."""
     from sim.sweep_report import write_report
 
     out.mkdir(parents=True, exist_ok=True)

@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     print(format_summary(summarise(result_rows(result))))
     print(
         f"\n{result.ran} tasks run in {result.wall_s:.1f} s ({len(tasks) - result.ran} were done"
-        f" before); wrote {out}/results.csv, summary.csv, sweep.png"
+        f" before); wrote {out}/results.csv, summary.csv, sweep.png, seeds.png"
     )
     if result.failed:
         for key, why in result.failed.items():
