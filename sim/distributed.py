@@ -233,7 +233,7 @@ class LobbyWorker:
         )
 
     def evaluate(
-        self, table: QTable, seed: int, session: int, hours: float, policy: str = "greedy"
+        self, table: QTable, seed: int, session: int, hours: float, policy: str
     ) -> dict[str, Any]:
         """:func:`evaluate_table` on this worker's process (the learner spreads the test
         sessions over the actors, which hold the cluster's CPUs)."""
@@ -291,10 +291,11 @@ def evaluate_table(
     session: int,
     hours: float,
     *,
-    policy: str = "greedy",
+    policy: str,
 ) -> dict[str, Any]:
-    """One After-test session (learning off, acting by ``policy``) of ``table`` on the
-    passersby that :mod:`sim.experiment` meets in After session ``session`` for ``seed``."""
+    """One After-test session (learning off, acting by ``policy``, which callers take from
+    ``DistributedConfig.eval_policy``) of ``table`` on the passersby that :mod:`sim.experiment`
+    meets in After session ``session`` for ``seed``."""
     from sim.policies import FrozenAgent
 
     seq = np.random.SeedSequence([seed, 3, session])  # sim.experiment: "after" = 3

@@ -139,7 +139,7 @@ def test_an_evaluation_is_the_experiments_after_test_of_the_same_table(tmp_path)
     table = QTable(p.q, p.temperatures, p.update_counts)
     cells = ("tp", "fp", "fn", "tn")
     after = [m["after"][k] for k in cells]
-    greedy = evaluate_table(sc, sc.agent, table, 3, 0, 2.0)
+    greedy = evaluate_table(sc, sc.agent, table, 3, 0, 2.0, policy=DistributedConfig().eval_policy)
     softmax = evaluate_table(sc, sc.agent, table, 3, 0, 2.0, policy="softmax")
     assert [greedy[k] for k in cells] == after
     assert [softmax[k] for k in cells] != after  # the policy shows in the result
